@@ -17,7 +17,7 @@ use metab_gait::{GaitModel, SimOptions, StepParams};
 use metab_optimise::driver::{
     run_search, Budget, Invocation, Manifest, ProgressLine, ProgressSink, RunSpec, SolverKind,
 };
-use metab_optimise::WalkProblem;
+use metab_optimise::{Objective, WalkProblem, WalkSettings};
 
 use super::optimiser_log::{optimiser_metadata, OptimiserLog};
 use super::walk_log::{simulate_and_log, ModelSource};
@@ -48,6 +48,22 @@ pub struct OptimiseArgs {
     /// Population size (CMA-ES λ, PSO particles) [default: 4 + ⌊3 ln n⌋, even].
     #[arg(long)]
     popsize: Option<usize>,
+    /// Problem settings as JSON (any subset of the fields of `WalkSettings`: step duration
+    /// range, initial-state ranges, cost weights, fall height, ...; see the metab-optimise
+    /// docs). Fields not given keep their defaults; --speed, when given, wins over the
+    /// file's target speed.
+    #[arg(long, value_name = "FILE")]
+    settings: Option<PathBuf>,
+    /// Objective: cot (minimum cost of transport, the paper's) or track-winter (a start
+    /// stage: follow Winter's normal-gait joint angles; feed its best.json to --init of a
+    /// cot run) [default: cot, or the --settings file's].
+    #[arg(long)]
+    objective: Option<String>,
+    /// Start from this step parameter file (e.g. runs/track/best.json) instead of the
+    /// EMG-timed start. Its step duration and initial state must lie inside the problem's
+    /// ranges.
+    #[arg(long, value_name = "FILE")]
+    init: Option<PathBuf>,
     /// Continue the run in --out from its checkpoint (its settings are kept).
     #[arg(long)]
     resume: bool,
@@ -111,6 +127,9 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             || a.solver.is_some()
             || a.sigma0.is_some()
             || a.popsize.is_some()
+            || a.settings.is_some()
+            || a.objective.is_some()
+            || a.init.is_some()
         {
             anyhow::bail!(
                 "--resume continues the run in {} with its own settings; give only --out (and --threads)",
@@ -126,6 +145,32 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             spec.sigma0 = s;
         }
         spec.popsize = a.popsize;
+        if let Some(path) = &a.settings {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("--settings: reading {}", path.display()))?;
+            let mut settings: WalkSettings = serde_json::from_str(&text)
+                .with_context(|| format!("--settings: parsing {}", path.display()))?;
+            if let Some(v) = a.speed {
+                settings.target_speed_m_per_s = v;
+            }
+            settings
+                .validate()
+                .with_context(|| format!("--settings: {}", path.display()))?;
+            spec.settings = settings;
+        }
+        if let Some(o) = &a.objective {
+            spec.settings.objective = match o.as_str() {
+                "cot" => Objective::Cot,
+                "track-winter" => Objective::TrackWinter,
+                other => anyhow::bail!("--objective {other}: expected cot or track-winter"),
+            };
+        }
+        if let Some(path) = &a.init {
+            spec.init = Some(
+                StepParams::from_path(path)
+                    .with_context(|| format!("--init: reading {}", path.display()))?,
+            );
+        }
         spec.command = command;
         Some(spec)
     };
@@ -145,11 +190,10 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
                 .spec
         }
     };
-    let start = WalkProblem::new(model.clone(), logged_spec.settings.clone())?.emg_start(
-        logged_spec.start_step_s,
-        logged_spec.start_amplitudes[0],
-        logged_spec.start_amplitudes[1],
-    )?;
+    let start = logged_spec.start(&WalkProblem::new(
+        model.clone(),
+        logged_spec.settings.clone(),
+    )?)?;
     let log_name = if a.resume {
         let secs = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)

@@ -64,4 +64,7 @@ pub use excitation::BlockExcitation;
 pub use model::{ContactKind, GaitModel, GaitOptions, DEFAULT_MODEL_PATH, MJCONTACT_MODEL_PATH};
 pub use params::{InitialState, SimOptions, StepParams};
 pub use sim::{mirror, EnergyLedger, GaitSim, GaitState, MuscleLedger, StepReport};
-pub use simulate::{simulate, GroundTouch, MuscleEnergyReport, Outcome, Trajectory};
+pub use simulate::{
+    simulate, GroundTouch, MuscleEnergyReport, Outcome, SwingFoot, Trajectory,
+    FOOT_CONTACT_FORCE_N, POINT_LOADED_N,
+};

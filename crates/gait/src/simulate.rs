@@ -115,6 +115,14 @@ pub struct Outcome {
     pub mechanical_energy_j: [f64; 2],
     /// First touch of the ground by anything but the feet, if any.
     pub non_foot_contact: Option<GroundTouch>,
+    /// Toe-off and touchdown of the swing foot in the first step.
+    #[serde(default)]
+    pub swing_foot: SwingFoot,
+    /// Foot slip: the horizontal distance the four heel/toe points travelled while each
+    /// bore more than [`POINT_LOADED_N`], summed over the points, m (a foot that rolls
+    /// over its heel and toe without sliding has none).
+    #[serde(default)]
+    pub foot_slip_m: f64,
     /// Time the hip fell below [`SimOptions::fall_hip_height_m`], if it did.
     pub fell_at_s: Option<f64>,
     /// Steps taken.
@@ -175,6 +183,28 @@ fn record_detail<P: PhysicsModel>(
     tr.cumulative_energy_j.push(energy_before_j);
 }
 
+/// Vertical ground force on a foot above which the foot counts as on the ground, N (about
+/// 1.4 % of body weight: above the contact law's tiny force at a grazing touch).
+pub const FOOT_CONTACT_FORCE_N: f64 = 10.0;
+
+/// Vertical force on one heel/toe point above which it counts as loaded (for
+/// [`Outcome::foot_slip_m`]), N.
+pub const POINT_LOADED_N: f64 = 5.0;
+
+/// The swing of the first step's swing foot (the left: the step runs from right heel
+/// strike to left heel strike): its toe-off ends the double support that starts the step,
+/// its touchdown is the next loading.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SwingFoot {
+    /// Toe-off: the first time the left foot's vertical ground force fell below
+    /// [`FOOT_CONTACT_FORCE_N`] after it had borne more, s (`None`: the foot never left
+    /// the ground, or never bore weight before its touchdown: no double support).
+    pub liftoff_s: Option<f64>,
+    /// Touchdown: the first time after toe-off, within the first step, that the force rose
+    /// above it again, s (`None`: no touchdown before the step's end).
+    pub touchdown_s: Option<f64>,
+}
+
 /// Simulates `params` on `model`: initial state (Winter at right heel strike unless given),
 /// the block excitations, for one step or `opts.duration_s`.
 ///
@@ -208,6 +238,10 @@ pub fn simulate<P: PhysicsModel>(
     let mut fell = None;
     let (mut unconverged, mut max_it) = (0, 0);
     let mut steps = 0;
+    let mut swing = SwingFoot::default();
+    let mut left_loaded_once = false;
+    let mut slip = 0.0;
+    let mut foot_x: [f64; 4] = std::array::from_fn(|k| sim.body().site(k)[0]);
     for n in 0..n_steps {
         let t = n as f64 * h;
         stim_at(
@@ -244,6 +278,23 @@ pub fn simulate<P: PhysicsModel>(
             tr.contact_force_n.push(rep.contact_force_n);
             if detail {
                 record_detail(model, &sim, energy_before, tr);
+            }
+        }
+        for (k, x) in foot_x.iter_mut().enumerate() {
+            let x1 = sim.body().site(k)[0];
+            if rep.contact_force_n[k][1] > POINT_LOADED_N {
+                slip += (x1 - *x).abs();
+            }
+            *x = x1;
+        }
+        if swing.touchdown_s.is_none() && sim.time() <= params.step_duration_s {
+            let loaded =
+                rep.contact_force_n[2][1] + rep.contact_force_n[3][1] >= FOOT_CONTACT_FORCE_N;
+            match (swing.liftoff_s, left_loaded_once) {
+                (None, false) => left_loaded_once = loaded,
+                (None, true) if !loaded => swing.liftoff_s = Some(sim.time()),
+                (Some(_), _) if loaded => swing.touchdown_s = Some(sim.time()),
+                _ => {}
             }
         }
         if touch.is_none() {
@@ -298,6 +349,8 @@ pub fn simulate<P: PhysicsModel>(
         passive_work_j: ledger.passive_work_j,
         mechanical_energy_j: [e0, sim.mechanical_energy()],
         non_foot_contact: touch,
+        swing_foot: swing,
+        foot_slip_m: slip,
         fell_at_s: fell,
         steps,
         contact_unconverged_steps: unconverged,

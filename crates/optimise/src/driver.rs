@@ -16,7 +16,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use argmin::core::checkpointing::{Checkpoint, CheckpointingFrequency};
 use argmin::core::observers::{Observe, ObserverMode};
 use argmin::core::{Error, Executor, State, TerminationReason, KV};
-use metab_gait::GaitModel;
+use metab_gait::{GaitModel, StepParams};
 use serde::{Deserialize, Serialize};
 
 use crate::bounds::BoxTransform;
@@ -113,6 +113,10 @@ pub struct RunSpec {
     pub start_step_s: f64,
     /// EMG start amplitudes `[low, high]`. Default [0.05, 0.35].
     pub start_amplitudes: [f64; 2],
+    /// Start from these step parameters instead of the EMG start (`--init`, like SCONE's
+    /// `init_file`): e.g. the best step of a Winter-tracking run. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init: Option<StepParams>,
     /// The command line that started the run (for the result files).
     pub command: String,
 }
@@ -133,7 +137,29 @@ impl RunSpec {
             diagonal_generations: u64::MAX,
             start_step_s: 0.55,
             start_amplitudes: [0.05, 0.35],
+            init: None,
             command: String::new(),
+        }
+    }
+
+    /// The starting point in the unit box: [`init`](Self::init) if given, else the EMG
+    /// start.
+    ///
+    /// # Errors
+    /// An `init` step outside the problem's ranges (e.g. a step duration outside
+    /// `step_duration_range_s`), or bad EMG start values.
+    pub fn start(&self, problem: &WalkProblem) -> Result<Vec<f64>, OptimiseError> {
+        match &self.init {
+            Some(p) => problem.encode(p).map_err(|e| {
+                OptimiseError::InvalidConfig(format!(
+                    "the initial step does not fit this problem's ranges: {e}"
+                ))
+            }),
+            None => problem.emg_start(
+                self.start_step_s,
+                self.start_amplitudes[0],
+                self.start_amplitudes[1],
+            ),
         }
     }
 }
@@ -381,11 +407,7 @@ pub fn run_search<S: ProgressSink + 'static>(
         threads,
         load0.unwrap_or(f64::NAN)
     ));
-    let x0 = problem.emg_start(
-        spec.start_step_s,
-        spec.start_amplitudes[0],
-        spec.start_amplitudes[1],
-    )?;
+    let x0 = spec.start(&problem)?;
     let start = Instant::now();
     let observer = Observer {
         problem: problem.clone(),

@@ -63,4 +63,4 @@ pub use bounds::BoxTransform;
 pub use checkpoint::RunCheckpoint;
 pub use cmaes::{CmaEs, CmaesConfig, CmaesState, CmaesStop};
 pub use error::OptimiseError;
-pub use problem::{Evaluation, WalkProblem, WalkSettings};
+pub use problem::{Evaluation, Objective, WalkProblem, WalkSettings};

@@ -1,14 +1,16 @@
 //! The walking problem: one step (right heel strike → left heel strike) of the gait model
 //! driven by three-block excitations, as an argmin [`CostFunction`] on the unit box.
 //!
-//! ## Parameters (all in `[0, 1]`, n = 129)
+//! ## Parameters (all in `[0, 1]`, n = 130)
 //! * `u[0]`: step duration `T = T_lo + u·(T_hi − T_lo)`.
 //! * `u[1..10]`: initial generalised velocities, `q̇₀ = q̇_W + h·(2u − 1)` around
 //!   Winter's velocities at right heel strike (`q̇_W`, the gait model's default initial
 //!   state) with half-ranges `h`.
-//! * `u[10..17]`: initial trunk and leg angles `qpos[2..9]`, Winter's ± half-ranges; the
-//!   hip height then puts the lowest heel/toe point on the ground.
-//! * `u[17 + 7m ..]`, muscle `m` (model order): switching times as cumulative fractions
+//! * `u[10..17]`: initial trunk and leg angles `qpos[2..9]`, Winter's ± half-ranges.
+//! * `u[17]`: initial hip height, as a drop below the height that puts the lowest heel/toe
+//!   point on the ground (`hip_drop_range_m`, default −1 to +3 cm: a loaded foot sinks
+//!   into the ground spring).
+//! * `u[18 + 7m ..]`, muscle `m` (model order): switching times as cumulative fractions
 //!   `t₀ = u₀T`, `t_k = t_{k−1} + u_k(T − t_{k−1})` — every point of the box is a valid,
 //!   ordered pattern — then the three amplitudes (STIM).
 //!
@@ -18,7 +20,8 @@
 //! * Fall (hip below `fall_hip_height_m`) or a non-foot point on the ground at `t_f`:
 //!   `C_FALL + 500·(1 − t_f/T) + 500·shortfall`, with `shortfall = clamp(1 − d/(v*T), 0, 1)`
 //!   (SCONE's idea: surviving longer and getting further always pays).
-//! * A clean step: `raw = w_p·P + w_v·((v̄ − v*)/tol)² + w_c·CoT + w_b·B`, soft-capped
+//! * A clean step: `raw = w_p·P + w_v·((v̄ − v*)/tol)² + w_c·CoT + w_b·B + (touchdown,
+//!   slip terms below)`, soft-capped
 //!   below `C_FALL` as `C_FALL·(1 − exp(−raw/C_FALL))` (monotone, ≈ raw for raw ≪ C_FALL).
 //!   `P` is the mean squared scaled periodicity error ([`periodicity`]), `CoT` the
 //!   whole-body metabolic energy per kg and metre (UMB03 with S = 1.5), and `B` the
@@ -28,12 +31,25 @@
 //!   and slower than they began and "walk on credit" (measured: −28 J per step, worth
 //!   ≈ 0.6 J/(kg·m) at η = 0.25, with P ≈ 1). It is an addition to the paper's objective,
 //!   reported separately; the CoT reported is the metabolic one alone.
+//! * Two more clean-step terms hold the step to its definition (right heel strike → left
+//!   heel strike) and keep the feet from skating: `w_t·(early/0.01 s)²` for a swing-foot
+//!   touchdown more than 10 ms before the end (a left foot with no toe-off after the
+//!   opening double support counts as a whole step early), and `w_s·((slip − 2 cm)/1 cm)²`
+//!   for loaded heel/toe points sliding more than 2 cm in all. Without them the optimiser
+//!   found steps that start with the body in the air, land the swing foot 98 ms early at
+//!   3.3 m/s and let friction brake it (0.22 m of slip, 8.9 J of friction loss per step,
+//!   measured on the step shipped before 2026-12-13). Like `B`, additions to the paper's
+//!   objective, reported separately.
+//! * [`Objective::TrackWinter`] replaces the CoT term with the mean squared difference to
+//!   Winter's hip, knee and ankle angles: a start stage for `--init`, never the final
+//!   objective.
 
 use std::sync::Arc;
 
 use argmin::core::{CostFunction, Error};
 use metab_gait::initial::initial_body_state;
 use metab_gait::names::{muscle_name, NQ, N_MUSCLES};
+use metab_gait::params::RecordOptions;
 use metab_gait::physics::{PhysicsModel, PlanarBody};
 use metab_gait::winter::WinterGait;
 use metab_gait::{
@@ -55,8 +71,10 @@ pub const IDX_QVEL: usize = 1;
 pub const IDX_QPOS: usize = IDX_QVEL + NQ;
 /// Number of initial-posture parameters (trunk + 6 leg angles, `qpos[2..9]`).
 pub const N_POSTURE: usize = NQ - 2;
+/// Index of the initial hip-height parameter (see [`WalkSettings::hip_drop_range_m`]).
+pub const IDX_HIP_DROP: usize = IDX_QPOS + N_POSTURE;
 /// Index of the first muscle parameter.
-pub const IDX_MUSCLES: usize = IDX_QPOS + N_POSTURE;
+pub const IDX_MUSCLES: usize = IDX_HIP_DROP + 1;
 /// Number of parameters.
 pub const N_PARAMS: usize = IDX_MUSCLES + PER_MUSCLE * N_MUSCLES;
 
@@ -90,6 +108,12 @@ pub struct CostWeights {
     pub cot: f64,
     /// Weight of the borrowed-energy term, per J/(kg·m). Default 1.
     pub borrowed: f64,
+    /// Weight of the early-touchdown term `(early/scale)²` (see
+    /// [`WalkSettings::touchdown_grace_s`]). Default 1.
+    pub touchdown: f64,
+    /// Weight of the foot-slip term `(slip beyond grace / scale)²` (see
+    /// [`WalkSettings::slip_grace_m`]). Default 1.
+    pub slip: f64,
 }
 
 impl Default for CostWeights {
@@ -99,8 +123,23 @@ impl Default for CostWeights {
             speed: 1.0,
             cot: 1.0,
             borrowed: 1.0,
+            touchdown: 1.0,
+            slip: 1.0,
         }
     }
+}
+
+/// What the clean-step cost minimises besides periodicity, speed and borrowed energy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Cost of transport (the paper's objective; the default).
+    #[default]
+    Cot,
+    /// Tracking of Winter's normal-gait hip, knee and ankle angles (both legs): a start
+    /// stage only. It shapes a human-like starting point for a `Cot` run (`--init`), never
+    /// the final objective.
+    TrackWinter,
 }
 
 /// Settings of the walking problem.
@@ -120,6 +159,13 @@ pub struct WalkSettings {
     /// right heel strike, rad. Default trunk 0.1, joints 0.3. The hip height follows: the
     /// lowest heel/toe point is placed on the ground.
     pub qpos_half_range: [f64; N_POSTURE],
+    /// How far the hip starts below the height that puts the lowest heel/toe point exactly
+    /// on the ground, m: `[lowest, highest]` drop (negative: above). Default
+    /// [−0.01, 0.03]. A loaded foot sinks into the contact law's cubic spring (≈ 2 cm at
+    /// half body weight per point), so a step whose end has both feet loaded can only be
+    /// repeated from a start whose trailing foot is loaded too; with the lowest point
+    /// fixed at the surface every step began with the body in the air.
+    pub hip_drop_range_m: [f64; 2],
     /// Cost weights.
     pub weights: CostWeights,
     /// Hip height below which the step counts as a fall (and stops), m. Default 0.8
@@ -131,6 +177,28 @@ pub struct WalkSettings {
     /// metabolic energy (see [`WalkProblem::score`]). Default 0.25 (muscle efficiency in
     /// walking, Umberger et al. 2003).
     pub borrowed_energy_efficiency: f64,
+    /// The step ends at left heel strike, so the swing (left) foot must not touch the
+    /// ground before the end: a touchdown earlier than `T − grace` is `early` seconds
+    /// early and costs `w_t·(early/touchdown_scale_s)²`; a left foot that never leaves the
+    /// ground is `T` early. Default grace 0.01 s.
+    ///
+    /// Without it the optimiser lands the swing foot mid-swing and lets it slide: the
+    /// shipped 1.2 m/s step of 2026-12 touched down 98 ms early at 3.3 m/s forward and
+    /// lost 8.9 J per step to friction (measured), about half of all contact losses.
+    pub touchdown_grace_s: f64,
+    /// Scale of the early-touchdown term, s. Default 0.01.
+    pub touchdown_scale_s: f64,
+    /// Feet do not skate: loaded heel/toe points that slide more than this in total
+    /// ([`Outcome::foot_slip_m`], summed over the four points) pay
+    /// `w_s·((slip − grace)/slip_scale_m)²`. Default 0.02 m.
+    pub slip_grace_m: f64,
+    /// Scale of the foot-slip term, m. Default 0.01.
+    pub slip_scale_m: f64,
+    /// Objective term of the clean-step cost. Default [`Objective::Cot`].
+    pub objective: Objective,
+    /// Scale of the Winter tracking error ([`Objective::TrackWinter`]), degrees: a mean
+    /// squared angle error of one scale costs 1 (like one J/(kg·m) of CoT). Default 5°.
+    pub tracking_scale_deg: f64,
 }
 
 impl Default for WalkSettings {
@@ -141,10 +209,17 @@ impl Default for WalkSettings {
             step_duration_range_s: [0.40, 0.70],
             qvel_half_range: [0.6, 0.4, 1.5, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0],
             qpos_half_range: [0.1, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3],
+            hip_drop_range_m: [-0.01, 0.03],
             weights: CostWeights::default(),
             fall_hip_height_m: 0.8,
             stim_floor: 0.01,
             borrowed_energy_efficiency: 0.25,
+            touchdown_grace_s: 0.01,
+            touchdown_scale_s: 0.01,
+            slip_grace_m: 0.02,
+            slip_scale_m: 0.01,
+            objective: Objective::Cot,
+            tracking_scale_deg: 5.0,
         }
     }
 }
@@ -174,18 +249,48 @@ impl WalkSettings {
         {
             return bad("initial velocity half-ranges must be finite and >= 0".into());
         }
+        let [d0, d1] = self.hip_drop_range_m;
+        if !(d0.is_finite() && d1.is_finite() && d1 >= d0 && d0 > -0.2 && d1 < 0.2) {
+            return bad(format!(
+                "hip drop range [{d0}, {d1}] m must be ordered and within ±0.2 m"
+            ));
+        }
         let w = &self.weights;
         if !(self.borrowed_energy_efficiency > 0.0 && self.borrowed_energy_efficiency <= 1.0) {
             return bad("borrowed-energy efficiency must be in (0, 1]".into());
         }
-        if [w.periodicity, w.speed, w.cot, w.borrowed]
-            .iter()
-            .any(|v| !(v.is_finite() && *v >= 0.0))
+        if !(self.touchdown_grace_s >= 0.0
+            && self.touchdown_grace_s.is_finite()
+            && self.touchdown_scale_s > 0.0
+            && self.touchdown_scale_s.is_finite())
+        {
+            return bad("touchdown grace must be >= 0 and its scale > 0".into());
+        }
+        if !(self.slip_grace_m >= 0.0
+            && self.slip_grace_m.is_finite()
+            && self.slip_scale_m > 0.0
+            && self.slip_scale_m.is_finite())
+        {
+            return bad("slip grace must be >= 0 and its scale > 0".into());
+        }
+        if [
+            w.periodicity,
+            w.speed,
+            w.cot,
+            w.borrowed,
+            w.touchdown,
+            w.slip,
+        ]
+        .iter()
+        .any(|v| !(v.is_finite() && *v >= 0.0))
         {
             return bad("cost weights must be finite and >= 0".into());
         }
         if !(0.0..=1.0).contains(&self.stim_floor) {
             return bad("stim floor must be in [0, 1]".into());
+        }
+        if !(self.tracking_scale_deg > 0.0 && self.tracking_scale_deg.is_finite()) {
+            return bad("tracking scale must be positive".into());
         }
         if !self.fall_hip_height_m.is_finite() {
             return bad("fall height must be finite".into());
@@ -269,6 +374,13 @@ pub struct StepSummary {
     /// Skeleton mechanical energy (kinetic + gravitational) at the end minus at the start,
     /// J (negative: the step borrowed energy from its initial state).
     pub mechanical_energy_change_j: f64,
+    /// How much earlier than the step's end the swing foot touched down, s (0: at the end;
+    /// the step duration if it never left the ground).
+    #[serde(default)]
+    pub touchdown_before_end_s: f64,
+    /// Foot slip, m ([`Outcome::foot_slip_m`]).
+    #[serde(default)]
+    pub foot_slip_m: f64,
 }
 
 /// The result of one evaluation.
@@ -278,8 +390,9 @@ pub struct Evaluation {
     pub cost: f64,
     /// Tier of the staged cost.
     pub tier: Tier,
-    /// Clean-step cost terms before the soft cap: `[w_p·P, w_v·speed, w_c·CoT, w_b·B]`.
-    pub terms: Option<[f64; 4]>,
+    /// Clean-step cost terms before the soft cap:
+    /// `[w_p·P, w_v·speed, w_c·CoT (or tracking), w_b·B, w_t·early touchdown, w_s·slip]`.
+    pub terms: Option<[f64; 6]>,
     /// Step numbers (absent after a simulation error).
     pub summary: Option<StepSummary>,
     /// The simulation error, if any.
@@ -291,6 +404,7 @@ pub struct Evaluation {
 pub struct WalkProblem {
     model: Arc<GaitModel>,
     settings: WalkSettings,
+    winter: Arc<WinterGait>,
     base_qpos: [f64; NQ],
     base_qvel: [f64; NQ],
 }
@@ -305,9 +419,12 @@ impl WalkProblem {
         };
         let (base_qpos, base_qvel) =
             initial_body_state(&model, &init).map_err(|e| OptimiseError::Problem(e.to_string()))?;
+        let winter =
+            Arc::new(WinterGait::shipped().map_err(|e| OptimiseError::Problem(e.to_string()))?);
         Ok(WalkProblem {
             model,
             settings,
+            winter,
             base_qpos,
             base_qvel,
         })
@@ -360,7 +477,8 @@ impl WalkProblem {
         for k in 0..N_POSTURE {
             qpos[2 + k] += self.settings.qpos_half_range[k] * (2.0 * u[IDX_QPOS + k] - 1.0);
         }
-        qpos[1] = self.ground_hip_height(&qpos)?;
+        let [d0, d1] = self.settings.hip_drop_range_m;
+        qpos[1] = self.ground_hip_height(&qpos)? - (d0 + u[IDX_HIP_DROP] * (d1 - d0));
         let mut excitations = std::collections::BTreeMap::new();
         for m in 0..N_MUSCLES {
             let p = &u[IDX_MUSCLES + PER_MUSCLE * m..IDX_MUSCLES + PER_MUSCLE * (m + 1)];
@@ -416,6 +534,16 @@ impl WalkProblem {
         let [lo, hi] = self.settings.step_duration_range_s;
         let t = p.step_duration_s;
         u[IDX_STEP] = (t - lo) / (hi - lo);
+        let q = p.initial.qpos.unwrap_or(self.base_qpos);
+        let drop = self.ground_hip_height(&q)? - q[1];
+        let [d0, d1] = self.settings.hip_drop_range_m;
+        u[IDX_HIP_DROP] = if d1 > d0 {
+            (drop - d0) / (d1 - d0)
+        } else if (drop - d0).abs() < 1e-12 {
+            0.5
+        } else {
+            f64::NAN // reported as out of bounds below
+        };
         if let Some(q) = p.initial.qpos {
             for k in 0..N_POSTURE {
                 let h = self.settings.qpos_half_range[k];
@@ -449,6 +577,14 @@ impl WalkProblem {
                 prev = tk.max(prev);
             }
             u[base + 4..base + 7].copy_from_slice(&e.amplitudes);
+        }
+        // a tolerance for the round trip through decode (the hip height is recomputed)
+        for v in u.iter_mut() {
+            if (-1e-9..0.0).contains(v) {
+                *v = 0.0;
+            } else if (1.0..1.0 + 1e-9).contains(v) {
+                *v = 1.0;
+            }
         }
         if let Some(i) = u.iter().position(|v| !(0.0..=1.0).contains(v)) {
             return Err(OptimiseError::OutOfBounds {
@@ -484,6 +620,11 @@ impl WalkProblem {
         SimOptions {
             fall_hip_height_m: self.settings.fall_hip_height_m,
             stop_on_fall: true,
+            // the tracking objective needs the joint angles over the step
+            record: (self.settings.objective == Objective::TrackWinter).then_some(RecordOptions {
+                every: TRACKING_EVERY,
+                detail: false,
+            }),
             ..SimOptions::default()
         }
     }
@@ -492,7 +633,7 @@ impl WalkProblem {
     pub fn simulate(&self, p: &StepParams, record: bool) -> Result<Outcome, OptimiseError> {
         let mut opts = self.sim_options();
         if record {
-            opts.record = Some(Default::default());
+            opts.record = Some(RecordOptions::default());
         }
         simulate(&self.model, p, &opts).map_err(|e| OptimiseError::Problem(e.to_string()))
     }
@@ -560,6 +701,12 @@ impl WalkProblem {
         let borrowed = (-d_mech).max(0.0)
             / s.borrowed_energy_efficiency
             / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
+        let touchdown_before_end_s = match (o.swing_foot.liftoff_s, o.swing_foot.touchdown_s) {
+            (None, _) => t,
+            (Some(_), Some(td)) => (t - td).max(0.0),
+            (Some(_), None) => 0.0,
+        };
+        let early = (touchdown_before_end_s - s.touchdown_grace_s).max(0.0);
         let summary = StepSummary {
             step_duration_s: t,
             simulated_s: o.duration_s,
@@ -574,6 +721,8 @@ impl WalkProblem {
                 .as_ref()
                 .map(|g| (g.site.clone(), g.time_s)),
             mechanical_energy_change_j: o.mechanical_energy_j[1] - o.mechanical_energy_j[0],
+            touchdown_before_end_s,
+            foot_slip_m: o.foot_slip_m,
         };
         let fail_t = match (o.fell_at_s, o.non_foot_contact.as_ref().map(|g| g.time_s)) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -590,14 +739,23 @@ impl WalkProblem {
             }
             None => {
                 let w = &s.weights;
+                let objective = match s.objective {
+                    Objective::Cot => cot_eff,
+                    Objective::TrackWinter => {
+                        let ms = tracking_error_ms(&self.winter, o, t)?;
+                        ms / s.tracking_scale_deg.to_radians().powi(2)
+                    }
+                };
                 let terms = [
                     w.periodicity * per.scaled_ms,
                     w.speed
                         * ((o.mean_speed_m_per_s - s.target_speed_m_per_s)
                             / s.speed_tolerance_m_per_s)
                             .powi(2),
-                    w.cot * cot_eff,
+                    w.cot * objective,
                     w.borrowed * borrowed,
+                    w.touchdown * (early / s.touchdown_scale_s).powi(2),
+                    w.slip * ((o.foot_slip_m - s.slip_grace_m).max(0.0) / s.slip_scale_m).powi(2),
                 ];
                 let raw: f64 = terms.iter().sum();
                 if !raw.is_finite() {
@@ -652,6 +810,28 @@ pub fn winter_correlation(o: &Outcome, step_s: f64) -> Result<[f64; 3], Optimise
         *r = pearson(&sim, &win);
     }
     Ok(out)
+}
+
+/// Recorded steps between tracking samples ([`Objective::TrackWinter`]): every 10 ms at
+/// dt = 2 ms, 40–70 samples per step.
+pub const TRACKING_EVERY: usize = 5;
+
+/// Mean squared difference, rad², between the simulated hip, knee and ankle angles of both
+/// legs and Winter's normal gait at the same fraction of the cycle (the step is 0–50 % of
+/// the right leg's cycle, as in [`winter_correlation`]), over a recorded trajectory.
+/// `None` without a trajectory or with a non-finite angle.
+pub fn tracking_error_ms(w: &WinterGait, o: &Outcome, step_s: f64) -> Option<f64> {
+    let tr = o.trajectory.as_ref()?;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (k, &t) in tr.time.iter().enumerate() {
+        let pct = 50.0 * t / step_s;
+        let (r, l) = (w.right_leg(pct), w.left_leg(pct));
+        for j in 0..3 {
+            sum += (tr.qpos[k][3 + j] - r[j]).powi(2) + (tr.qpos[k][6 + j] - l[j]).powi(2);
+            n += 2;
+        }
+    }
+    (n > 0 && sum.is_finite()).then(|| sum / n as f64)
 }
 
 /// Pearson correlation coefficient.

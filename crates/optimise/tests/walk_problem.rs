@@ -174,3 +174,106 @@ fn evaluation_is_deterministic_across_thread_counts() {
         b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
     );
 }
+
+/// A clean step of the EMG start, simulated once (for the scoring tests below).
+fn emg_outcome(p: &WalkProblem) -> (metab_gait::StepParams, metab_gait::Outcome) {
+    let params = p.decode(&p.emg_start(0.55, 0.05, 0.35).unwrap()).unwrap();
+    let o = p.simulate(&params, false).unwrap();
+    (params, o)
+}
+
+#[test]
+fn early_touchdown_and_foot_slip_are_charged_beyond_their_grace() {
+    let p = problem();
+    let s = WalkSettings::default();
+    let (params, mut o) = emg_outcome(&p);
+    // only the clean tier has terms: make the outcome clean whatever the EMG start did
+    o.fell_at_s = None;
+    o.non_foot_contact = None;
+    let t = params.step_duration_s;
+    let term = |o: &metab_gait::Outcome, k: usize| p.score(&params, o).unwrap().terms.unwrap()[k];
+    o.foot_slip_m = 0.0;
+    // a left foot that never leaves the ground is a whole step early
+    o.swing_foot = metab_gait::SwingFoot {
+        liftoff_s: None,
+        touchdown_s: None,
+    };
+    let never = ((t - s.touchdown_grace_s) / s.touchdown_scale_s).powi(2);
+    assert!((term(&o, 4) - never).abs() < 1e-9 * never);
+    // touchdown inside the grace costs nothing; 30 ms early costs ((30 − 10)/10)² = 4
+    o.swing_foot = metab_gait::SwingFoot {
+        liftoff_s: Some(0.1),
+        touchdown_s: Some(t - 0.005),
+    };
+    assert_eq!(term(&o, 4), 0.0);
+    o.swing_foot.touchdown_s = Some(t - 0.03);
+    assert!((term(&o, 4) - 4.0).abs() < 1e-9);
+    o.swing_foot.touchdown_s = None;
+    assert_eq!(term(&o, 4), 0.0);
+    // slip: 5 cm against a 2 cm grace and a 1 cm scale costs 9
+    assert_eq!(term(&o, 5), 0.0);
+    o.foot_slip_m = 0.05;
+    assert!((term(&o, 5) - 9.0).abs() < 1e-9);
+    let e = p.score(&params, &o).unwrap();
+    let sum: f64 = e.terms.unwrap().iter().sum();
+    assert!((e.cost - C_FALL * (1.0 - (-sum / C_FALL).exp())).abs() < 1e-9);
+}
+
+#[test]
+fn winter_tracking_error_is_zero_on_winter_and_grows_with_an_offset() {
+    use metab_gait::winter::WinterGait;
+    use metab_optimise::problem::tracking_error_ms;
+    let p = problem();
+    let (params, mut o) = emg_outcome(&p);
+    let w = WinterGait::shipped().unwrap();
+    let t = params.step_duration_s;
+    let mut tr = metab_gait::Trajectory::default();
+    for k in 0..50 {
+        let time = t * k as f64 / 50.0;
+        let pct = 50.0 * time / t;
+        let mut q = [0.0; NQ];
+        q[3..6].copy_from_slice(&w.right_leg(pct));
+        q[6..9].copy_from_slice(&w.left_leg(pct));
+        tr.time.push(time);
+        tr.qpos.push(q);
+    }
+    o.trajectory = Some(tr.clone());
+    assert!(tracking_error_ms(&w, &o, t).unwrap() < 1e-24);
+    let off = 5f64.to_radians();
+    for q in &mut tr.qpos {
+        for v in &mut q[3..9] {
+            *v += off;
+        }
+    }
+    o.trajectory = Some(tr);
+    let ms = tracking_error_ms(&w, &o, t).unwrap();
+    assert!((ms - off * off).abs() < 1e-12, "{ms}");
+    o.trajectory = None;
+    assert!(tracking_error_ms(&w, &o, t).is_none());
+}
+
+#[test]
+fn the_tracking_objective_replaces_the_cot_term() {
+    let model = Arc::new(GaitModel::load_default().expect("model loads"));
+    let cot = WalkProblem::new(model.clone(), WalkSettings::default()).unwrap();
+    let track = WalkProblem::new(
+        model,
+        WalkSettings {
+            objective: metab_optimise::Objective::TrackWinter,
+            ..WalkSettings::default()
+        },
+    )
+    .unwrap();
+    let u = cot.emg_start(0.55, 0.05, 0.35).unwrap();
+    let (a, b) = (cot.evaluate(&u), track.evaluate(&u));
+    assert_eq!(a.tier, b.tier);
+    if let (Some(ta), Some(tb)) = (a.terms, b.terms) {
+        assert_eq!(ta[0], tb[0]);
+        assert_ne!(ta[2], tb[2]);
+    }
+    // the recorded trajectory the tracking term needs does not change the physics
+    assert_eq!(
+        a.summary.unwrap().metabolic_rate_w_per_kg,
+        b.summary.unwrap().metabolic_rate_w_per_kg
+    );
+}

@@ -1,0 +1,103 @@
+//! End-to-end tests of `metab walk optimise`'s problem options: `--settings`, `--objective`
+//! and `--init` (a Winter-tracking start stage feeding a cost-of-transport run), and their
+//! errors.
+
+mod common;
+
+use common::{metab, temp_dir};
+
+#[test]
+fn a_tracking_stage_feeds_a_cot_run_through_init() {
+    let dir = temp_dir("optimise-cli", "stages");
+    let track = dir.join("track");
+    let (code, out, err) = metab(
+        "walk",
+        &[
+            "optimise",
+            "--objective",
+            "track-winter",
+            "--budget",
+            "36",
+            "--quiet",
+            "--out",
+            track.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{out}\n{err}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(track.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["spec"]["settings"]["objective"], "track_winter");
+    let best = track.join("best.json");
+    let cot = dir.join("cot");
+    let (code, out, err) = metab(
+        "walk",
+        &[
+            "optimise",
+            "--init",
+            best.to_str().unwrap(),
+            "--budget",
+            "36",
+            "--quiet",
+            "--out",
+            cot.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{out}\n{err}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cot.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["spec"]["settings"]["objective"], "cot");
+    // the start is recorded in the run, so --resume needs nothing else
+    let init: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&best).unwrap()).unwrap();
+    assert_eq!(
+        run["spec"]["init"]["step_duration_s"],
+        init["step_duration_s"]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_problem_options_are_clear_errors() {
+    let dir = temp_dir("optimise-cli", "errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("run");
+    let out_s = out.to_str().unwrap();
+    let reversed = dir.join("reversed.json");
+    std::fs::write(&reversed, r#"{"step_duration_range_s": [0.7, 0.4]}"#).unwrap();
+    let unknown = dir.join("unknown.json");
+    std::fs::write(&unknown, r#"{"step_duration": [0.4, 0.7]}"#).unwrap();
+    let narrow = dir.join("narrow.json");
+    std::fs::write(&narrow, r#"{"step_duration_range_s": [0.60, 0.65]}"#).unwrap();
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
+    let cases: [(&[&str], &str); 6] = [
+        (&["--settings", "/nonexistent.json"], "--settings"),
+        (
+            &["--settings", reversed.to_str().unwrap()],
+            "step duration range",
+        ),
+        (&["--settings", unknown.to_str().unwrap()], "step_duration"),
+        (&["--objective", "fastest"], "expected cot or track-winter"),
+        (&["--init", "/nonexistent.json"], "--init"),
+        // the example's 0.55 s step lies outside [0.60, 0.65]
+        (
+            &["--settings", narrow.to_str().unwrap(), "--init", example],
+            "does not fit",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["optimise", "--budget", "36", "--quiet", "--out", out_s];
+        all.extend_from_slice(args);
+        let (code, stdout, err) = metab("walk", &all);
+        assert_ne!(code, 0, "{args:?}: {stdout}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // --resume keeps the run's own settings
+    let (code, _, err) = metab(
+        "walk",
+        &["optimise", "--resume", "--objective", "cot", "--out", out_s],
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("own settings"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
