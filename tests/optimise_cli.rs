@@ -6,45 +6,24 @@ mod common;
 
 use common::{metab, temp_dir};
 
+/// A 36-evaluation `metab walk optimise` into `out` with `extra` arguments; its run.json.
+fn short_run(out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["optimise", "--budget", "36", "--quiet", "--out"];
+    args.push(out.to_str().unwrap());
+    args.extend_from_slice(extra);
+    let (code, stdout, err) = metab("walk", &args);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn a_tracking_stage_feeds_a_cot_run_through_init() {
     let dir = temp_dir("optimise-cli", "stages");
     let track = dir.join("track");
-    let (code, out, err) = metab(
-        "walk",
-        &[
-            "optimise",
-            "--objective",
-            "track-winter",
-            "--budget",
-            "36",
-            "--quiet",
-            "--out",
-            track.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 0, "{out}\n{err}");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(track.join("run.json")).unwrap()).unwrap();
+    let run = short_run(&track, &["--objective", "track-winter"]);
     assert_eq!(run["spec"]["settings"]["objective"], "track_winter");
     let best = track.join("best.json");
-    let cot = dir.join("cot");
-    let (code, out, err) = metab(
-        "walk",
-        &[
-            "optimise",
-            "--init",
-            best.to_str().unwrap(),
-            "--budget",
-            "36",
-            "--quiet",
-            "--out",
-            cot.to_str().unwrap(),
-        ],
-    );
-    assert_eq!(code, 0, "{out}\n{err}");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(cot.join("run.json")).unwrap()).unwrap();
+    let run = short_run(&dir.join("cot"), &["--init", best.to_str().unwrap()]);
     assert_eq!(run["spec"]["settings"]["objective"], "cot");
     // the start is recorded in the run, so --resume needs nothing else
     let init: serde_json::Value =
