@@ -43,10 +43,12 @@ pub fn activation_scaling(stim: f64, act: f64) -> f64 {
     }
 }
 
-/// Activation-maintenance scaling `A_AM = A^0.6` (UMB03 Eq. 16).
+/// Activation-maintenance scaling `A_AM = A^0.6` (UMB03 Eq. 16). For `2^−15 ≤ A < 2`
+/// by table and series (within 4 ulp of `powf`, relative error below 10⁻¹⁵), else
+/// `powf`.
 #[inline]
 pub fn a_am(a: f64) -> f64 {
-    a.powf(0.6)
+    crate::pow::pow_0_6(a)
 }
 
 /// Shortening-heat scaling `A_S = A^2` (UMB03 Eq. 17).

@@ -58,6 +58,7 @@ mod error;
 pub mod heat;
 mod options;
 mod params;
+mod pow;
 mod rates;
 pub mod smooth;
 mod state;
