@@ -21,7 +21,8 @@
 //! In a simulation, [`step_implicit_memo`] starts each solve from the CE velocity of the
 //! previous steps, extrapolated, and reuses the activation decay factor while the
 //! excitation is constant; with a tolerance of 1e-6 (the gait model's) the warm-started
-//! solve takes 1.7 residual evaluations on average at dt = 2 ms. (A single Newton step per step — linearly
+//! solve takes 1.5 residual evaluations on average at dt = 2 ms. (A single Newton step
+//! per step — linearly
 //! implicit Euler — was tried and rejected on the stiff case of numerics.md, glutei at
 //! ACT_min released from 0.2·FMAX at dt = 2 ms: from the warm start the SEE force swung
 //! 112 → 34 → 104 N around its 17 N equilibrium; from LCE it relaxed monotonically but
@@ -64,8 +65,9 @@ impl Default for ImplicitOptions {
 }
 
 /// What one muscle carries from one implicit step to the next in a simulation
-/// ([`step_implicit_memo`]): the CE velocities of the last two steps, linearly
-/// extrapolated to start the next solve at `LCE + (2·VCE − VCE_prev)·dt`, and the
+/// ([`step_implicit_memo`]): the CE velocities of the last three steps, extrapolated
+/// quadratically to start the next solve at `LCE + (3·(VCE − VCE_prev) + VCE_prev2)·dt`
+/// ([`StepMemo::lce_guess`]), and the
 /// activation decay factor `exp(−(c1·u + c2)·dt)` of the last
 /// effective excitation and step, reused while they stay the same (the excitation is
 /// piecewise constant), which gives the same bits as computing it anew.
@@ -73,15 +75,20 @@ impl Default for ImplicitOptions {
 /// One memo per muscle; `StepMemo::default()` starts from rest (VCE = 0).
 ///
 /// The extrapolated guess is within the tolerance of the root after one residual
-/// evaluation more often than `LCE + VCE·dt` where the motion is smooth (1.7 instead of
-/// 2.2 evaluations per step on the gait model at dt = 2 ms, tolerance 1e-6); after a jump
-/// of the excitation it overshoots for a step, which the safeguarded iteration absorbs.
+/// evaluation more often than lower orders where the motion is smooth (evaluations per
+/// step on the gait model at dt = 2 ms, tolerance 1e-6: 2.2 from `LCE + VCE·dt`, 1.78
+/// from the linear `LCE + (2·VCE − VCE_prev)·dt`, 1.49 from this one; a cubic
+/// extrapolation of four velocities gave 1.38 but no measurable saving); after a jump of
+/// the excitation it overshoots for a step or two, which the safeguarded iteration
+/// absorbs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMemo {
     /// CE velocity of the last step, m/s.
     pub vce: f64,
     /// CE velocity of the step before that, m/s.
     pub vce_prev: f64,
+    /// CE velocity of the step before `vce_prev`, m/s.
+    pub vce_prev2: f64,
     /// Exponent `−(c1·u + c2)·dt` of the cached decay factor.
     exponent: f64,
     /// `exp(exponent)`.
@@ -93,6 +100,7 @@ impl Default for StepMemo {
         StepMemo {
             vce: 0.0,
             vce_prev: 0.0,
+            vce_prev2: 0.0,
             exponent: 0.0,
             decay: 1.0,
         }
@@ -105,8 +113,24 @@ impl StepMemo {
         StepMemo {
             vce,
             vce_prev: vce,
+            vce_prev2: vce,
             ..StepMemo::default()
         }
+    }
+
+    /// The starting guess for LCE⁺ of a muscle at `lce` (m): the CE velocity extrapolated
+    /// from the last three steps, `LCE + (3·(VCE − VCE_prev) + VCE_prev2)·dt`.
+    #[inline(always)]
+    pub fn lce_guess(&self, lce: f64, dt: f64) -> f64 {
+        lce + (3.0 * (self.vce - self.vce_prev) + self.vce_prev2) * dt
+    }
+
+    /// Records the CE velocity `vce` (m/s) of the step just taken.
+    #[inline(always)]
+    fn push(&mut self, vce: f64) {
+        self.vce_prev2 = self.vce_prev;
+        self.vce_prev = self.vce;
+        self.vce = vce;
     }
 
     /// `exp(x)`, from the cache if `x` is the exponent of the last call.
@@ -320,7 +344,7 @@ pub fn step_implicit_from_guess(
 }
 
 /// [`step_implicit`] for a simulation: the solve starts from
-/// `LCE + (2·memo.vce − memo.vce_prev)·dt`, and the activation decay factor is reused from
+/// [`StepMemo::lce_guess`], and the activation decay factor is reused from
 /// `memo` while the effective excitation and `dt` stay the same (the same bits as
 /// [`step_implicit_from_guess`] with that guess). On success `memo` holds this step's VCE
 /// for the next one. One [`StepMemo`] per muscle.
@@ -350,10 +374,9 @@ pub fn step_implicit_memo(
         stim,
         dt,
         opts,
-        state.lce + (2.0 * memo.vce - memo.vce_prev) * dt,
+        memo.lce_guess(state.lce, dt),
     )?;
-    memo.vce_prev = memo.vce;
-    memo.vce = out.vce;
+    memo.push(out.vce);
     Ok(out)
 }
 
@@ -593,7 +616,7 @@ pub fn step_implicit_batch<const N: usize>(
     });
     let mut solves: [(Residual<'_>, Bracketed); N] = std::array::from_fn(|i| {
         let m = &memos[i];
-        let guess = states[i].lce + (2.0 * m.vce - m.vce_prev) * dt;
+        let guess = m.lce_guess(states[i].lce, dt);
         setup_step(
             &params[i],
             &states[i],
@@ -645,8 +668,7 @@ pub fn step_implicit_batch<const N: usize>(
         .map_err(|e| (i, e))?;
     }
     for i in 0..N {
-        memos[i].vce_prev = memos[i].vce;
-        memos[i].vce = out[i].vce;
+        memos[i].push(out[i].vce);
     }
     Ok(())
 }
