@@ -408,6 +408,7 @@ fn check_step_inputs(
 /// two. The eccentric constants are rewritten with `q = FISO + A*`: `D = κ·FISO/q`,
 /// `C = (Fasympt − 1)·FISO·D`, `v_lin = ρ·D`, linear slope `k_per_q·q`
 /// ([`MuscleParams::eccentric_shape`]); unit tests check it against [`ForceVelocity`].
+#[derive(Clone, Copy)]
 struct Residual<'p> {
     p: &'p MuscleParams,
     lce0: f64,
@@ -605,37 +606,54 @@ pub fn step_implicit_batch<const N: usize>(
     memos: &mut [StepMemo; N],
     out: &mut [StepOutput; N],
 ) -> Result<(), (usize, MuscleError)> {
-    for i in 0..N {
-        check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
+    if N == 0 {
+        return Ok(());
     }
-    let act: [f64; N] = std::array::from_fn(|i| {
+    if !batch_inputs_ok(states, lmtu_next, stim, dt) {
+        for i in 0..N {
+            check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
+        }
+    }
+    let mut act = [0.0; N];
+    let mut solves = [setup_step(&params[0], &states[0], 1.0, 1.0, 1.0, opts, 0.0); N];
+    for i in 0..N {
         let p = &params[i];
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
-        u + (states[i].act - u) * decay
-    });
-    let mut solves: [(Residual<'_>, Bracketed); N] = std::array::from_fn(|i| {
-        let m = &memos[i];
-        let guess = m.lce_guess(states[i].lce, dt);
-        setup_step(
-            &params[i],
-            &states[i],
-            act[i],
-            lmtu_next[i],
-            dt,
-            opts,
-            guess,
-        )
-    });
-    // per muscle: 0 = running, else the iteration that found the root
+        act[i] = u + (states[i].act - u) * decay;
+        let guess = memos[i].lce_guess(states[i].lce, dt);
+        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, opts, guess);
+    }
+    // per muscle: the iteration that found the root (0: none yet); the first iteration
+    // evaluates every muscle, the later ones those still running (ascending)
     let mut found = [0u32; N];
     let mut lce = [0.0; N];
-    for it in 1..=opts.max_iter {
-        let mut running = false;
+    let mut running = [0usize; N];
+    let mut n_running = 0;
+    if opts.max_iter >= 1 {
         for i in 0..N {
-            if found[i] != 0 {
-                continue;
+            let (res, b) = &mut solves[i];
+            let (r, dr) = res.eval(b.x);
+            match b.update(r, dr) {
+                Next::Root(x) => {
+                    lce[i] = x;
+                    found[i] = 1;
+                }
+                Next::Continue => {
+                    running[n_running] = i;
+                    n_running += 1;
+                }
+                Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
+        }
+    }
+    for it in 2..=opts.max_iter {
+        if n_running == 0 {
+            break;
+        }
+        let mut kept = 0;
+        for k in 0..n_running {
+            let i = running[k];
             let (res, b) = &mut solves[i];
             let (r, dr) = res.eval(b.x);
             match b.update(r, dr) {
@@ -643,13 +661,14 @@ pub fn step_implicit_batch<const N: usize>(
                     lce[i] = x;
                     found[i] = it;
                 }
-                Next::Continue => running = true,
+                Next::Continue => {
+                    running[kept] = i;
+                    kept += 1;
+                }
                 Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
         }
-        if !running {
-            break;
-        }
+        n_running = kept;
     }
     for i in 0..N {
         if found[i] == 0 {
@@ -671,6 +690,41 @@ pub fn step_implicit_batch<const N: usize>(
         memos[i].push(out[i].vce);
     }
     Ok(())
+}
+
+/// Whether [`check_step_inputs`] passes for every muscle, by reductions instead of one
+/// test per value (the detailed checks, which name the error, run only when this fails):
+/// a finite sum means every term is finite (an infinity or NaN makes it infinite or NaN;
+/// an overflow of finite terms only sends the batch to the detailed checks), and then
+/// the smallest ACT and LCE must be > 0 and STIM within [0, 1].
+#[inline(always)]
+fn batch_inputs_ok<const N: usize>(
+    states: &[MuscleState; N],
+    lmtu_next: &[f64; N],
+    stim: &[f64; N],
+    dt: f64,
+) -> bool {
+    let (mut sum_act, mut sum_lce, mut sum_lmtu, mut sum_stim) = (0.0, 0.0, 0.0, 0.0);
+    let (mut min_act, mut min_lce) = (f64::INFINITY, f64::INFINITY);
+    // (starting from 0, which is within [0, 1], changes neither test)
+    let (mut min_stim, mut max_stim) = (0.0f64, 0.0f64);
+    for i in 0..N {
+        let s = &states[i];
+        sum_act += s.act;
+        sum_lce += s.lce;
+        sum_lmtu += lmtu_next[i];
+        sum_stim += stim[i];
+        min_act = min_act.min(s.act);
+        min_lce = min_lce.min(s.lce);
+        min_stim = min_stim.min(stim[i]);
+        max_stim = max_stim.max(stim[i]);
+    }
+    (sum_act + sum_lce + sum_lmtu + sum_stim + dt).is_finite()
+        && min_act > 0.0
+        && min_lce > 0.0
+        && min_stim >= 0.0
+        && max_stim <= 1.0
+        && dt > 0.0
 }
 
 /// LCE of the isometric equilibrium (see [`MuscleState::isometric`]).

@@ -582,3 +582,53 @@ fn batch_equals_per_muscle_steps_bit_for_bit() {
         assert_eq!(velocities(&memos), before);
     }
 }
+
+/// A bad input anywhere in the batch gives the error of the per-muscle step for the
+/// lowest such muscle (the batch tests its inputs by reductions first).
+#[test]
+fn batch_input_errors_match_the_per_muscle_checks() {
+    let set = umb03_eight().unwrap();
+    let params: [MuscleParams; 8] = std::array::from_fn(|i| set.iter().nth(i).unwrap().params);
+    let dt = 2e-3;
+    let l0: [f64; 8] = std::array::from_fn(|i| params[i].lce_opt() + 1.02 * params[i].lslack());
+    let s: [MuscleState; 8] =
+        std::array::from_fn(|i| MuscleState::isometric(&params[i], l0[i], 0.05).unwrap());
+    let opts = ImplicitOptions::default();
+    let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -1e-3, 1.5];
+    for which in 0..4 {
+        for &x in &bad {
+            for i in [0, 3, 7] {
+                let (mut st, mut lmtu, mut stim) = (s, l0, [0.5; 8]);
+                match which {
+                    0 => st[i].act = x,
+                    1 => st[i].lce = x,
+                    2 => lmtu[i] = x,
+                    _ => stim[i] = x,
+                }
+                let mut memo = StepMemo::default();
+                let want =
+                    step_implicit_memo(&params[i], &st[i], lmtu[i], stim[i], dt, &opts, &mut memo);
+                let mut memos = [StepMemo::default(); 8];
+                let mut out = [StepOutput::default(); 8];
+                let got = step_implicit_batch(
+                    &params, &st, &lmtu, &stim, dt, &opts, &mut memos, &mut out,
+                );
+                match (want, got) {
+                    (Err(w), Err((j, g))) => {
+                        assert_eq!((j, format!("{g:?}")), (i, format!("{w:?}")), "{which} {x}")
+                    }
+                    // valid for this input (e.g. a long LMTU or STIM 0): the batch too
+                    (Ok(_), got) => assert!(got.is_ok(), "{which} {x} {i}: {got:?}"),
+                    (Err(w), Ok(())) => panic!("{which} {x} {i}: batch passed, single gave {w}"),
+                }
+            }
+        }
+    }
+    // a bad dt is reported for the first muscle
+    let mut memos = [StepMemo::default(); 8];
+    let mut out = [StepOutput::default(); 8];
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let got = step_implicit_batch(&params, &s, &l0, &[0.5; 8], dt, &opts, &mut memos, &mut out);
+        assert!(matches!(got, Err((0, _))), "dt {dt}: {got:?}");
+    }
+}
