@@ -609,6 +609,28 @@ impl PlanarBody for MjBody {
             None => self.data.ten_velocity()[self.tendon[i]],
         }
     }
+    fn tendon_lengths_velocities(
+        &self,
+        length: &mut [f64; N_MUSCLES],
+        velocity: &mut [f64; N_MUSCLES],
+    ) {
+        match &self.paths {
+            Some(p) => {
+                let (q, v) = (self.data.qpos(), self.data.qvel());
+                for i in 0..N_MUSCLES {
+                    length[i] = p.dot(i, q);
+                    velocity[i] = p.dot(i, v);
+                }
+            }
+            None => {
+                let (l, v) = (self.data.ten_length(), self.data.ten_velocity());
+                for i in 0..N_MUSCLES {
+                    length[i] = l[self.tendon[i]];
+                    velocity[i] = v[self.tendon[i]];
+                }
+            }
+        }
+    }
     #[inline]
     fn set_muscle_force(&mut self, i: usize, force_n: f64) {
         self.force[i] = force_n;

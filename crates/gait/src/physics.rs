@@ -73,6 +73,19 @@ pub trait PlanarBody: Send {
     fn tendon_length(&self, i: usize) -> f64;
     /// Tendon velocity of muscle `i`, m/s (+ lengthening).
     fn tendon_velocity(&self, i: usize) -> f64;
+    /// The tendon lengths (m) and velocities (m/s) of all muscles at once, the same values
+    /// as [`PlanarBody::tendon_length`] and [`PlanarBody::tendon_velocity`] (an engine
+    /// may fetch its state once instead of per muscle).
+    fn tendon_lengths_velocities(
+        &self,
+        length: &mut [f64; N_MUSCLES],
+        velocity: &mut [f64; N_MUSCLES],
+    ) {
+        for i in 0..N_MUSCLES {
+            length[i] = self.tendon_length(i);
+            velocity[i] = self.tendon_velocity(i);
+        }
+    }
     /// Sets the pulling force of muscle `i` for the coming step2, N (≥ 0).
     fn set_muscle_force(&mut self, i: usize, force_n: f64);
     /// Applied generalised forces for the coming step2 (9), N or N·m; overwritten by the

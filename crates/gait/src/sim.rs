@@ -340,10 +340,11 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         if run_muscles {
             // the musculotendon lengths predicted for the end of the step, then all 16
             // CE-length solves in lockstep, each started from its last CE velocities
+            let (mut ten_l, mut ten_v) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
+            self.body.tendon_lengths_velocities(&mut ten_l, &mut ten_v);
             let mut lmtu_next = [0.0; N_MUSCLES];
             for i in 0..N_MUSCLES {
-                lmtu_next[i] =
-                    lmtu0[i] + self.body.tendon_length(i) + h * self.body.tendon_velocity(i);
+                lmtu_next[i] = lmtu0[i] + ten_l[i] + h * ten_v[i];
             }
             let mut outs = [StepOutput::default(); N_MUSCLES];
             step_implicit_batch(
