@@ -53,6 +53,7 @@ mod model;
 pub mod names;
 pub mod params;
 pub mod passive;
+mod paths;
 pub mod physics;
 pub mod planar;
 mod sim;

@@ -31,6 +31,7 @@ use mujoco22::{Data, JointKind, Model, Warning};
 
 use crate::error::GaitError;
 use crate::names::{muscle_name, BODIES, JOINTS, NQ, N_MUSCLES, Q_ROOT_Z};
+use crate::paths::SparsePaths;
 use crate::physics::{PhysicsModel, PlanarBody, SITES};
 use crate::planar::{self, Frames, Inertia, NB};
 
@@ -432,23 +433,9 @@ impl PhysicsModel for MjPhysics {
         self.contact_geom.iter().any(Option::is_some)
     }
     fn new_body(&self) -> Result<MjBody, GaitError> {
-        let paths = self.paths_in_rust.then(|| {
-            let mut p = RustPaths {
-                n: [0; N_MUSCLES],
-                dof: [[0; NQ]; N_MUSCLES],
-                coef: [[0.0; NQ]; N_MUSCLES],
-            };
-            for i in 0..N_MUSCLES {
-                for j in 0..NQ {
-                    if self.coef[i][j] != 0.0 {
-                        p.dof[i][p.n[i]] = j;
-                        p.coef[i][p.n[i]] = self.coef[i][j];
-                        p.n[i] += 1;
-                    }
-                }
-            }
-            p
-        });
+        let paths = self
+            .paths_in_rust
+            .then(|| SparsePaths::from_dense(&self.coef));
         Ok(MjBody {
             data: Data::new(&self.stepped).map_err(phys)?,
             tendon: self.tendon,
@@ -489,31 +476,11 @@ pub struct MjBody {
     site: [usize; SITES.len()],
     contact_geom: [Option<usize>; 4],
     /// The muscle paths when they are applied from Rust; `None`: through the actuators.
-    paths: Option<RustPaths>,
+    paths: Option<SparsePaths>,
     /// Muscle forces for the coming step2, N.
     force: [f64; N_MUSCLES],
     /// Applied generalised forces for the coming step2 (without the muscles').
     applied: [f64; NQ],
-}
-
-/// The non-zero tendon coefficients of each muscle (`∂L/∂q_j`, dofs ascending).
-#[derive(Debug, Clone, Copy)]
-struct RustPaths {
-    n: [usize; N_MUSCLES],
-    dof: [[usize; NQ]; N_MUSCLES],
-    coef: [[f64; NQ]; N_MUSCLES],
-}
-
-impl RustPaths {
-    /// `Σ_j coef_ij·x_j`.
-    #[inline(always)]
-    fn dot(&self, i: usize, x: &[f64]) -> f64 {
-        let mut s = 0.0;
-        for k in 0..self.n[i] {
-            s += self.coef[i][k] * x[self.dof[i][k]];
-        }
-        s
-    }
 }
 
 impl MjBody {
@@ -530,9 +497,7 @@ impl MjBody {
         let mut f = self.applied;
         if let Some(p) = &self.paths {
             for i in 0..N_MUSCLES {
-                for k in 0..p.n[i] {
-                    f[p.dof[i][k]] -= p.coef[i][k] * self.force[i];
-                }
+                p.sub_force(i, self.force[i], &mut f);
             }
         }
         f

@@ -12,6 +12,7 @@ use crate::error::GaitError;
 use crate::mj::MjPhysics;
 use crate::names::{muscle_name, MUSCLE_GROUPS, NQ, N_MUSCLES};
 use crate::passive::PassiveJoints;
+use crate::paths::SparsePaths;
 use crate::physics::PhysicsModel;
 
 /// `models/gait2d.xml` of this repository (explicit contact law).
@@ -81,8 +82,12 @@ impl Default for GaitOptions {
 pub struct GaitModel<P: PhysicsModel = MjPhysics> {
     physics: P,
     muscles: [MuscleParams; N_MUSCLES],
-    energy: Vec<MuscleEnergy>,
+    energy: [MuscleEnergy; N_MUSCLES],
     muscle_mass_kg: [f64; N_MUSCLES],
+    /// Σ muscle_mass_kg, kg.
+    total_muscle_mass_kg: f64,
+    /// The non-zero tendon coefficients of the physics' paths.
+    paths: SparsePaths,
     options: GaitOptions,
 }
 
@@ -220,16 +225,21 @@ impl<P: PhysicsModel> GaitModel<P> {
             muscle_mass_kg[i] = e.mass_kg();
             energy.push(e);
         }
+        let energy: [MuscleEnergy; N_MUSCLES] = energy.try_into().expect("16 muscles");
+        let total_muscle_mass_kg: f64 = muscle_mass_kg.iter().sum();
         options.body.body_mass_kg = physics.inertia().total_mass();
         options
             .body
-            .validate(muscle_mass_kg.iter().sum())
+            .validate(total_muscle_mass_kg)
             .map_err(|e| GaitError::InvalidOptions(e.to_string()))?;
+        let paths = SparsePaths::from_dense(physics.tendon_coef());
         Ok(GaitModel {
             physics,
             muscles,
             energy,
             muscle_mass_kg,
+            total_muscle_mass_kg,
+            paths,
             options,
         })
     }
@@ -257,7 +267,12 @@ impl<P: PhysicsModel> GaitModel<P> {
     }
     /// Sum of the 16 muscle masses, kg.
     pub fn total_muscle_mass_kg(&self) -> f64 {
-        self.muscle_mass_kg.iter().sum()
+        self.total_muscle_mass_kg
+    }
+    /// The non-zero tendon coefficients of the paths.
+    #[inline]
+    pub(crate) fn paths(&self) -> &SparsePaths {
+        &self.paths
     }
     /// Body mass, kg (sum of the MJCF body masses).
     pub fn body_mass_kg(&self) -> f64 {

@@ -312,7 +312,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         let mut v = [0.0; NQ];
         q.copy_from_slice(self.body.qpos());
         v.copy_from_slice(self.body.qvel());
-        let coef = model.physics().tendon_coef();
+        let paths = model.paths();
         let lmtu0 = model.physics().lmtu0();
 
         // muscles
@@ -328,9 +328,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 for i in 0..N_MUSCLES {
                     self.body.set_muscle_force(i, forces[i]);
                     rep.force_n[i] = forces[i];
-                    for j in 0..NQ {
-                        tau_act[j] -= coef[i][j] * forces[i];
-                    }
+                    paths.sub_force(i, forces[i], &mut tau_act);
                 }
                 &[0.0; N_MUSCLES]
             }
@@ -366,9 +364,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 self.muscles[i] = out.state;
                 let f = out.fce;
                 self.body.set_muscle_force(i, f);
-                for j in 0..NQ {
-                    tau_act[j] -= coef[i][j] * f;
-                }
+                paths.sub_force(i, f, &mut tau_act);
                 let r = model
                     .muscle_energy(i)
                     .rates(&out.energy_state(model.muscle(i)));
@@ -422,7 +418,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         }
         let q1 = self.body.qpos();
         for i in 0..N_MUSCLES {
-            let dl: f64 = (0..NQ).map(|j| coef[i][j] * (q1[j] - q[j])).sum();
+            let dl = paths.dot_diff(i, q1, &q);
             self.ledger.muscles[i].mtu_work_j -= rep.force_n[i] * dl;
         }
         let dot = |a: &[f64; NQ]| -> f64 { (0..NQ).map(|j| a[j] * vm[j]).sum::<f64>() * h };
