@@ -8,7 +8,7 @@
 //!    step that leaves the bracket or does not shrink fast enough is replaced by
 //!    bisection, and the iteration count is capped ([`ImplicitOptions::max_iter`]).
 //!
-//! The velocity reported, `VCE = (LCE⁺ − LCE)/dt`, is the one the update used, and the
+//! The velocity reported, `VCE = (LCE⁺ − LCE)·(1/dt)`, is the one the update used, and the
 //! force reported is `FCE = F_SEE(LMTU⁺ − LCE⁺)` (equal to the CE force to within the
 //! solver tolerance), so the CE work of the step is exactly `−FCE·VCE·dt`
 //! ([`StepOutput::ce_work`]) — the same discretisation as the state update.
@@ -149,7 +149,7 @@ impl StepMemo {
 pub struct StepOutput {
     /// State at the end of the step (ACT⁺, LCE⁺).
     pub state: MuscleState,
-    /// CE velocity over the step, `(LCE⁺ − LCE)/dt`, m/s (negative while shortening).
+    /// CE velocity over the step, `(LCE⁺ − LCE)·(1/dt)`, m/s (negative while shortening).
     pub vce: f64,
     /// CE force = SEE force at the end of the step, N (≥ 0). This is the musculotendon
     /// force to apply to the skeleton.
@@ -492,6 +492,7 @@ impl Residual<'_> {
 /// checked): at twice the largest unloaded speed (or more) the continued hyperbola gives
 /// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is slack and the CE
 /// is not shortening, so r > 0.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn setup_step<'p>(
     p: &'p MuscleParams,
@@ -499,6 +500,7 @@ fn setup_step<'p>(
     act: f64,
     lmtu_next: f64,
     dt: f64,
+    inv_dt: f64,
     opts: &ImplicitOptions,
     lce_guess: f64,
 ) -> (Residual<'p>, Bracketed) {
@@ -513,7 +515,7 @@ fn setup_step<'p>(
     let res = Residual {
         p,
         lce0,
-        inv_h: 1.0 / h,
+        inv_h: p.inv_lce_opt() * inv_dt,
         lmtu_next,
         scale: act * p.fmax(),
         a_base: p.arel() * af,
@@ -540,6 +542,7 @@ fn finish_step(
     lmtu_next: f64,
     stim: f64,
     dt: f64,
+    inv_dt: f64,
     lce: f64,
     iterations: u32,
 ) -> Result<StepOutput, MuscleError> {
@@ -552,7 +555,7 @@ fn finish_step(
     }
     Ok(StepOutput {
         state: MuscleState { act, lce },
-        vce: (lce - state.lce) / dt,
+        vce: (lce - state.lce) * inv_dt,
         fce: see_force(p.k_see(), p.lslack(), lmtu_next - lce),
         fiso: p.fiso_at(lce).0,
         stim,
@@ -574,11 +577,12 @@ fn solve_step(
     opts: &ImplicitOptions,
     lce_guess: f64,
 ) -> Result<StepOutput, MuscleError> {
-    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, opts, lce_guess);
+    let inv_dt = 1.0 / dt;
+    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, inv_dt, opts, lce_guess);
     for it in 1..=opts.max_iter {
         let (r, dr) = res.eval(b.x);
         match b.update(r, dr) {
-            Next::Root(x) => return finish_step(p, state, act, lmtu_next, stim, dt, x, it),
+            Next::Root(x) => return finish_step(p, state, act, lmtu_next, stim, dt, inv_dt, x, it),
             Next::Continue => {}
             Next::Failed => break,
         }
@@ -614,15 +618,28 @@ pub fn step_implicit_batch<const N: usize>(
             check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
         }
     }
+    let inv_dt = 1.0 / dt;
     let mut act = [0.0; N];
-    let mut solves = [setup_step(&params[0], &states[0], 1.0, 1.0, 1.0, opts, 0.0); N];
+    // (placeholders, each overwritten below before it is used)
+    let placeholder = (
+        Residual {
+            p: &params[0],
+            lce0: 0.0,
+            inv_h: 0.0,
+            lmtu_next: 0.0,
+            scale: 0.0,
+            a_base: 0.0,
+        },
+        Bracketed::new(0.0, 0.0, 0.0, 0.0),
+    );
+    let mut solves = [placeholder; N];
     for i in 0..N {
         let p = &params[i];
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
         act[i] = u + (states[i].act - u) * decay;
         let guess = memos[i].lce_guess(states[i].lce, dt);
-        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, opts, guess);
+        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
     }
     // per muscle: the iteration that found the root (0: none yet); the first iteration
     // evaluates every muscle, the later ones those still running (ascending)
@@ -681,6 +698,7 @@ pub fn step_implicit_batch<const N: usize>(
             lmtu_next[i],
             stim[i],
             dt,
+            inv_dt,
             lce[i],
             found[i],
         )
