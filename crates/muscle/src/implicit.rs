@@ -21,7 +21,7 @@
 //! In a simulation, [`step_implicit_memo`] starts each solve from the CE velocity of the
 //! previous steps, extrapolated, and reuses the activation decay factor while the
 //! excitation is constant; with a tolerance of 1e-6 (the gait model's) the warm-started
-//! solve takes 1.5 residual evaluations on average at dt = 2 ms. (A single Newton step
+//! solve takes 1.4 residual evaluations on average at dt = 2 ms. (A single Newton step
 //! per step — linearly
 //! implicit Euler — was tried and rejected on the stiff case of numerics.md, glutei at
 //! ACT_min released from 0.2·FMAX at dt = 2 ms: from the warm start the SEE force swung
@@ -65,9 +65,10 @@ impl Default for ImplicitOptions {
 }
 
 /// What one muscle carries from one implicit step to the next in a simulation
-/// ([`step_implicit_memo`]): the CE velocities of the last three steps, extrapolated
-/// quadratically to start the next solve at `LCE + (3·(VCE − VCE_prev) + VCE_prev2)·dt`
-/// ([`StepMemo::lce_guess`]), and the
+/// ([`step_implicit_memo`]): the CE velocities of the last four steps, extrapolated by
+/// the cubic through them to start the next solve at
+/// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt` ([`StepMemo::lce_guess`]),
+/// and the
 /// activation decay factor `exp(−(c1·u + c2)·dt)` of the last
 /// effective excitation and step, reused while they stay the same (the excitation is
 /// piecewise constant), which gives the same bits as computing it anew.
@@ -76,11 +77,11 @@ impl Default for ImplicitOptions {
 ///
 /// The extrapolated guess is within the tolerance of the root after one residual
 /// evaluation more often than lower orders where the motion is smooth (evaluations per
-/// step on the gait model at dt = 2 ms, tolerance 1e-6: 2.2 from `LCE + VCE·dt`, 1.78
-/// from the linear `LCE + (2·VCE − VCE_prev)·dt`, 1.49 from this one; a cubic
-/// extrapolation of four velocities gave 1.38 but no measurable saving); after a jump of
-/// the excitation it overshoots for a step or two, which the safeguarded iteration
-/// absorbs.
+/// muscle-step on the gait bench at dt = 2 ms, tolerance 1e-6: 2.2 from `LCE + VCE·dt`,
+/// 1.78 from the linear `LCE + (2·VCE − VCE_prev)·dt`, 1.49 from the quadratic through
+/// three velocities, 1.38 from this one; the quartic gains only 0.01 more in an offline
+/// replay); after a jump of the excitation it overshoots for a few steps, which the
+/// safeguarded iteration absorbs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMemo {
     /// CE velocity of the last step, m/s.
@@ -89,6 +90,8 @@ pub struct StepMemo {
     pub vce_prev: f64,
     /// CE velocity of the step before `vce_prev`, m/s.
     pub vce_prev2: f64,
+    /// CE velocity of the step before `vce_prev2`, m/s.
+    pub vce_prev3: f64,
     /// Exponent `−(c1·u + c2)·dt` of the cached decay factor.
     exponent: f64,
     /// `exp(exponent)`.
@@ -101,6 +104,7 @@ impl Default for StepMemo {
             vce: 0.0,
             vce_prev: 0.0,
             vce_prev2: 0.0,
+            vce_prev3: 0.0,
             exponent: 0.0,
             decay: 1.0,
         }
@@ -114,20 +118,23 @@ impl StepMemo {
             vce,
             vce_prev: vce,
             vce_prev2: vce,
+            vce_prev3: vce,
             ..StepMemo::default()
         }
     }
 
     /// The starting guess for LCE⁺ of a muscle at `lce` (m): the CE velocity extrapolated
-    /// from the last three steps, `LCE + (3·(VCE − VCE_prev) + VCE_prev2)·dt`.
+    /// by the cubic through the last four steps',
+    /// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt`.
     #[inline(always)]
     pub fn lce_guess(&self, lce: f64, dt: f64) -> f64 {
-        lce + (3.0 * (self.vce - self.vce_prev) + self.vce_prev2) * dt
+        lce + (4.0 * (self.vce + self.vce_prev2) - 6.0 * self.vce_prev - self.vce_prev3) * dt
     }
 
     /// Records the CE velocity `vce` (m/s) of the step just taken.
     #[inline(always)]
     fn push(&mut self, vce: f64) {
+        self.vce_prev3 = self.vce_prev2;
         self.vce_prev2 = self.vce_prev;
         self.vce_prev = self.vce;
         self.vce = vce;

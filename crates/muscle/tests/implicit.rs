@@ -362,8 +362,8 @@ fn loose() -> ImplicitOptions {
 }
 
 /// The memo path is `step_implicit_from_guess` with the guess
-/// `LCE + (3·(VCE − VCE_prev) + VCE_prev2)·dt` of the last three steps, bit for bit (the
-/// cached activation decay factor included).
+/// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt` of the last four steps, bit
+/// for bit (the cached activation decay factor included).
 #[test]
 fn memo_steps_equal_guessed_steps_bit_for_bit() {
     let p = muscle("gastrocnemius");
@@ -372,20 +372,21 @@ fn memo_steps_equal_guessed_steps_bit_for_bit() {
     for opts in [ImplicitOptions::default(), loose()] {
         let mut s = MuscleState::isometric(&p, l0, 0.05).unwrap();
         let mut memo = StepMemo::default();
-        let (mut vce, mut vce_prev, mut vce_prev2) = (0.0, 0.0, 0.0);
+        let (mut vce, mut vce_prev, mut vce_prev2, mut vce_prev3) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..500 {
             let t = (k + 1) as f64 * dt;
             let lmtu = l0 + 0.15 * p.lce_opt() * (2.0 * std::f64::consts::PI * 1.5 * t).sin();
             let stim = if (t * 1.5).fract() < 0.4 { 0.7 } else { 0.02 };
             let a = step_implicit_memo(&p, &s, lmtu, stim, dt, &opts, &mut memo).unwrap();
-            let guess = s.lce + (3.0 * (vce - vce_prev) + vce_prev2) * dt;
+            let guess = s.lce + (4.0 * (vce + vce_prev2) - 6.0 * vce_prev - vce_prev3) * dt;
             let b = step_implicit_from_guess(&p, &s, lmtu, stim, dt, &opts, guess).unwrap();
             assert_eq!(a, b, "step {k}");
             assert_eq!(
-                (memo.vce, memo.vce_prev, memo.vce_prev2),
-                (a.vce, vce, vce_prev)
+                (memo.vce, memo.vce_prev, memo.vce_prev2, memo.vce_prev3),
+                (a.vce, vce, vce_prev, vce_prev2)
             );
             s = a.state;
+            vce_prev3 = vce_prev2;
             vce_prev2 = vce_prev;
             vce_prev = vce;
             vce = a.vce;
@@ -393,6 +394,7 @@ fn memo_steps_equal_guessed_steps_bit_for_bit() {
     }
     assert_eq!(StepMemo::with_vce(0.3).vce_prev, 0.3);
     assert_eq!(StepMemo::with_vce(0.3).vce_prev2, 0.3);
+    assert_eq!(StepMemo::with_vce(0.3).vce_prev3, 0.3);
 }
 
 /// The stiff case of numerics.md (glutei at ACT_min, tendon suddenly at 0.2·FMAX,
@@ -561,7 +563,8 @@ fn batch_equals_per_muscle_steps_bit_for_bit() {
             assert_eq!(memos, memos_seq);
         }
         // a bad excitation in muscle 5
-        let velocities = |m: &[StepMemo; 8]| m.map(|m| (m.vce, m.vce_prev, m.vce_prev2));
+        let velocities =
+            |m: &[StepMemo; 8]| m.map(|m| (m.vce, m.vce_prev, m.vce_prev2, m.vce_prev3));
         let before = velocities(&memos);
         let stim = [0.5, 0.5, 0.5, 0.5, 0.5, 1.5, 0.5, 0.5];
         let mut out = [StepOutput::default(); 8];
