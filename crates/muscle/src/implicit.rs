@@ -210,6 +210,19 @@ struct Bracketed {
     tol: f64,
 }
 
+/// `x` clamped into `[lo, hi]` (`lo ≤ hi`), by comparisons (f64::clamp also checks its
+/// bounds); NaN stays NaN.
+#[inline(always)]
+fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// What one iteration of [`Bracketed`] found.
 enum Next {
     /// The root.
@@ -224,7 +237,7 @@ impl Bracketed {
     #[inline(always)]
     fn new(lo: f64, hi: f64, x0: f64, tol: f64) -> Self {
         Bracketed {
-            x: x0.clamp(lo, hi),
+            x: clamp_into(x0, lo, hi),
             lo,
             hi,
             dx: hi - lo,
@@ -254,7 +267,7 @@ impl Bracketed {
         // Converged: the Newton correction is below tolerance (checked before the
         // bracket test, which a correction smaller than one ulp of x would fail).
         if dr > 0.0 && (r / dr).abs() <= tol {
-            return Next::Root((x - r / dr).clamp(lo, hi));
+            return Next::Root(clamp_into(x - r / dr, lo, hi));
         }
         let newton = x - r / dr;
         let use_newton =
@@ -534,7 +547,8 @@ fn setup_step<'p>(
         p.brel() / res.a_base
     };
     let lo = lce0 - 2.0 * h * vmax_top;
-    let hi = lce0.max(lmtu_next - p.lslack());
+    let slack_end = lmtu_next - p.lslack();
+    let hi = if slack_end > lce0 { slack_end } else { lce0 };
     let b = Bracketed::new(lo, hi, lce_guess, opts.tol_lce_rel * p.lce_opt());
     (res, b)
 }
@@ -739,10 +753,19 @@ fn batch_inputs_ok<const N: usize>(
         sum_lce += s.lce;
         sum_lmtu += lmtu_next[i];
         sum_stim += stim[i];
-        min_act = min_act.min(s.act);
-        min_lce = min_lce.min(s.lce);
-        min_stim = min_stim.min(stim[i]);
-        max_stim = max_stim.max(stim[i]);
+        // (comparisons rather than f64::min/max: a NaN is caught by the sums)
+        min_act = if s.act < min_act { s.act } else { min_act };
+        min_lce = if s.lce < min_lce { s.lce } else { min_lce };
+        min_stim = if stim[i] < min_stim {
+            stim[i]
+        } else {
+            min_stim
+        };
+        max_stim = if stim[i] > max_stim {
+            stim[i]
+        } else {
+            max_stim
+        };
     }
     (sum_act + sum_lce + sum_lmtu + sum_stim + dt).is_finite()
         && min_act > 0.0
