@@ -25,6 +25,14 @@
 //! valgrind --tool=callgrind --toggle-collect='*measured_run*' \
 //!     target/release/deps/step-<hash> --steps 2000 full 0.002
 //! ```
+//!
+//! (Callgrind counts include only `measured_run`; per step = total / N.) Measured that way
+//! at dt = 2 ms after issue 4's speed work: bare 42.1k instructions per step, full 52.2k
+//! (+23.8 %; before: 56.4k, +33.7 %), of which the 16 implicit muscle solves
+//! (`step_implicit_batch`) 6.4k (7.9k before), the energy rates 2.2k (3.7k), the gait
+//! layer's muscle bookkeeping 1.1k (2.2k) and this bench's excitation lookup (`stim_at`)
+//! 0.4k. The wall-clock ratio the bench prints follows the instruction ratio within the
+//! noise of the shared machine.
 
 use std::hint::black_box;
 use std::sync::Arc;
