@@ -312,7 +312,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         let mut v = [0.0; NQ];
         q.copy_from_slice(self.body.qpos());
         v.copy_from_slice(self.body.qvel());
-        let coef = model.physics().tendon_coef();
+        let paths = model.paths();
         let lmtu0 = model.physics().lmtu0();
 
         // muscles
@@ -328,9 +328,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 for i in 0..N_MUSCLES {
                     self.body.set_muscle_force(i, forces[i]);
                     rep.force_n[i] = forces[i];
-                    for j in 0..NQ {
-                        tau_act[j] -= coef[i][j] * forces[i];
-                    }
+                    paths.sub_force(i, forces[i], &mut tau_act);
                 }
                 &[0.0; N_MUSCLES]
             }
@@ -340,10 +338,11 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         if run_muscles {
             // the musculotendon lengths predicted for the end of the step, then all 16
             // CE-length solves in lockstep, each started from its last CE velocities
+            let (mut ten_l, mut ten_v) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
+            self.body.tendon_lengths_velocities(&mut ten_l, &mut ten_v);
             let mut lmtu_next = [0.0; N_MUSCLES];
             for i in 0..N_MUSCLES {
-                lmtu_next[i] =
-                    lmtu0[i] + self.body.tendon_length(i) + h * self.body.tendon_velocity(i);
+                lmtu_next[i] = lmtu0[i] + ten_l[i] + h * ten_v[i];
             }
             let mut outs = [StepOutput::default(); N_MUSCLES];
             step_implicit_batch(
@@ -365,9 +364,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 self.muscles[i] = out.state;
                 let f = out.fce;
                 self.body.set_muscle_force(i, f);
-                for j in 0..NQ {
-                    tau_act[j] -= coef[i][j] * f;
-                }
+                paths.sub_force(i, f, &mut tau_act);
                 let r = model
                     .muscle_energy(i)
                     .rates(&out.energy_state(model.muscle(i)));
@@ -421,7 +418,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         }
         let q1 = self.body.qpos();
         for i in 0..N_MUSCLES {
-            let dl: f64 = (0..NQ).map(|j| coef[i][j] * (q1[j] - q[j])).sum();
+            let dl = paths.dot_diff(i, q1, &q);
             self.ledger.muscles[i].mtu_work_j -= rep.force_n[i] * dl;
         }
         let dot = |a: &[f64; NQ]| -> f64 { (0..NQ).map(|j| a[j] * vm[j]).sum::<f64>() * h };

@@ -8,7 +8,7 @@
 //!    step that leaves the bracket or does not shrink fast enough is replaced by
 //!    bisection, and the iteration count is capped ([`ImplicitOptions::max_iter`]).
 //!
-//! The velocity reported, `VCE = (LCE⁺ − LCE)/dt`, is the one the update used, and the
+//! The velocity reported, `VCE = (LCE⁺ − LCE)·(1/dt)`, is the one the update used, and the
 //! force reported is `FCE = F_SEE(LMTU⁺ − LCE⁺)` (equal to the CE force to within the
 //! solver tolerance), so the CE work of the step is exactly `−FCE·VCE·dt`
 //! ([`StepOutput::ce_work`]) — the same discretisation as the state update.
@@ -21,7 +21,8 @@
 //! In a simulation, [`step_implicit_memo`] starts each solve from the CE velocity of the
 //! previous steps, extrapolated, and reuses the activation decay factor while the
 //! excitation is constant; with a tolerance of 1e-6 (the gait model's) the warm-started
-//! solve takes 1.7 residual evaluations on average at dt = 2 ms. (A single Newton step per step — linearly
+//! solve takes 1.4 residual evaluations on average at dt = 2 ms. (A single Newton step
+//! per step — linearly
 //! implicit Euler — was tried and rejected on the stiff case of numerics.md, glutei at
 //! ACT_min released from 0.2·FMAX at dt = 2 ms: from the warm start the SEE force swung
 //! 112 → 34 → 104 N around its 17 N equilibrium; from LCE it relaxed monotonically but
@@ -64,8 +65,10 @@ impl Default for ImplicitOptions {
 }
 
 /// What one muscle carries from one implicit step to the next in a simulation
-/// ([`step_implicit_memo`]): the CE velocities of the last two steps, linearly
-/// extrapolated to start the next solve at `LCE + (2·VCE − VCE_prev)·dt`, and the
+/// ([`step_implicit_memo`]): the CE velocities of the last four steps, extrapolated by
+/// the cubic through them to start the next solve at
+/// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt` ([`StepMemo::lce_guess`]),
+/// and the
 /// activation decay factor `exp(−(c1·u + c2)·dt)` of the last
 /// effective excitation and step, reused while they stay the same (the excitation is
 /// piecewise constant), which gives the same bits as computing it anew.
@@ -73,15 +76,22 @@ impl Default for ImplicitOptions {
 /// One memo per muscle; `StepMemo::default()` starts from rest (VCE = 0).
 ///
 /// The extrapolated guess is within the tolerance of the root after one residual
-/// evaluation more often than `LCE + VCE·dt` where the motion is smooth (1.7 instead of
-/// 2.2 evaluations per step on the gait model at dt = 2 ms, tolerance 1e-6); after a jump
-/// of the excitation it overshoots for a step, which the safeguarded iteration absorbs.
+/// evaluation more often than lower orders where the motion is smooth (evaluations per
+/// muscle-step on the gait bench at dt = 2 ms, tolerance 1e-6: 2.2 from `LCE + VCE·dt`,
+/// 1.78 from the linear `LCE + (2·VCE − VCE_prev)·dt`, 1.49 from the quadratic through
+/// three velocities, 1.38 from this one; the quartic gains only 0.01 more in an offline
+/// replay); after a jump of the excitation it overshoots for a few steps, which the
+/// safeguarded iteration absorbs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMemo {
     /// CE velocity of the last step, m/s.
     pub vce: f64,
     /// CE velocity of the step before that, m/s.
     pub vce_prev: f64,
+    /// CE velocity of the step before `vce_prev`, m/s.
+    pub vce_prev2: f64,
+    /// CE velocity of the step before `vce_prev2`, m/s.
+    pub vce_prev3: f64,
     /// Exponent `−(c1·u + c2)·dt` of the cached decay factor.
     exponent: f64,
     /// `exp(exponent)`.
@@ -93,6 +103,8 @@ impl Default for StepMemo {
         StepMemo {
             vce: 0.0,
             vce_prev: 0.0,
+            vce_prev2: 0.0,
+            vce_prev3: 0.0,
             exponent: 0.0,
             decay: 1.0,
         }
@@ -105,8 +117,27 @@ impl StepMemo {
         StepMemo {
             vce,
             vce_prev: vce,
+            vce_prev2: vce,
+            vce_prev3: vce,
             ..StepMemo::default()
         }
+    }
+
+    /// The starting guess for LCE⁺ of a muscle at `lce` (m): the CE velocity extrapolated
+    /// by the cubic through the last four steps',
+    /// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt`.
+    #[inline(always)]
+    pub fn lce_guess(&self, lce: f64, dt: f64) -> f64 {
+        lce + (4.0 * (self.vce + self.vce_prev2) - 6.0 * self.vce_prev - self.vce_prev3) * dt
+    }
+
+    /// Records the CE velocity `vce` (m/s) of the step just taken.
+    #[inline(always)]
+    fn push(&mut self, vce: f64) {
+        self.vce_prev3 = self.vce_prev2;
+        self.vce_prev2 = self.vce_prev;
+        self.vce_prev = self.vce;
+        self.vce = vce;
     }
 
     /// `exp(x)`, from the cache if `x` is the exponent of the last call.
@@ -125,7 +156,7 @@ impl StepMemo {
 pub struct StepOutput {
     /// State at the end of the step (ACT⁺, LCE⁺).
     pub state: MuscleState,
-    /// CE velocity over the step, `(LCE⁺ − LCE)/dt`, m/s (negative while shortening).
+    /// CE velocity over the step, `(LCE⁺ − LCE)·(1/dt)`, m/s (negative while shortening).
     pub vce: f64,
     /// CE force = SEE force at the end of the step, N (≥ 0). This is the musculotendon
     /// force to apply to the skeleton.
@@ -179,6 +210,19 @@ struct Bracketed {
     tol: f64,
 }
 
+/// `x` clamped into `[lo, hi]` (`lo ≤ hi`), by comparisons (f64::clamp also checks its
+/// bounds); NaN stays NaN.
+#[inline(always)]
+fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// What one iteration of [`Bracketed`] found.
 enum Next {
     /// The root.
@@ -193,7 +237,7 @@ impl Bracketed {
     #[inline(always)]
     fn new(lo: f64, hi: f64, x0: f64, tol: f64) -> Self {
         Bracketed {
-            x: x0.clamp(lo, hi),
+            x: clamp_into(x0, lo, hi),
             lo,
             hi,
             dx: hi - lo,
@@ -223,7 +267,7 @@ impl Bracketed {
         // Converged: the Newton correction is below tolerance (checked before the
         // bracket test, which a correction smaller than one ulp of x would fail).
         if dr > 0.0 && (r / dr).abs() <= tol {
-            return Next::Root((x - r / dr).clamp(lo, hi));
+            return Next::Root(clamp_into(x - r / dr, lo, hi));
         }
         let newton = x - r / dr;
         let use_newton =
@@ -320,7 +364,7 @@ pub fn step_implicit_from_guess(
 }
 
 /// [`step_implicit`] for a simulation: the solve starts from
-/// `LCE + (2·memo.vce − memo.vce_prev)·dt`, and the activation decay factor is reused from
+/// [`StepMemo::lce_guess`], and the activation decay factor is reused from
 /// `memo` while the effective excitation and `dt` stay the same (the same bits as
 /// [`step_implicit_from_guess`] with that guess). On success `memo` holds this step's VCE
 /// for the next one. One [`StepMemo`] per muscle.
@@ -350,10 +394,9 @@ pub fn step_implicit_memo(
         stim,
         dt,
         opts,
-        state.lce + (2.0 * memo.vce - memo.vce_prev) * dt,
+        memo.lce_guess(state.lce, dt),
     )?;
-    memo.vce_prev = memo.vce;
-    memo.vce = out.vce;
+    memo.push(out.vce);
     Ok(out)
 }
 
@@ -385,6 +428,7 @@ fn check_step_inputs(
 /// two. The eccentric constants are rewritten with `q = FISO + A*`: `D = κ·FISO/q`,
 /// `C = (Fasympt − 1)·FISO·D`, `v_lin = ρ·D`, linear slope `k_per_q·q`
 /// ([`MuscleParams::eccentric_shape`]); unit tests check it against [`ForceVelocity`].
+#[derive(Clone, Copy)]
 struct Residual<'p> {
     p: &'p MuscleParams,
     lce0: f64,
@@ -468,6 +512,7 @@ impl Residual<'_> {
 /// checked): at twice the largest unloaded speed (or more) the continued hyperbola gives
 /// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is slack and the CE
 /// is not shortening, so r > 0.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn setup_step<'p>(
     p: &'p MuscleParams,
@@ -475,6 +520,7 @@ fn setup_step<'p>(
     act: f64,
     lmtu_next: f64,
     dt: f64,
+    inv_dt: f64,
     opts: &ImplicitOptions,
     lce_guess: f64,
 ) -> (Residual<'p>, Bracketed) {
@@ -489,7 +535,7 @@ fn setup_step<'p>(
     let res = Residual {
         p,
         lce0,
-        inv_h: 1.0 / h,
+        inv_h: p.inv_lce_opt() * inv_dt,
         lmtu_next,
         scale: act * p.fmax(),
         a_base: p.arel() * af,
@@ -501,7 +547,8 @@ fn setup_step<'p>(
         p.brel() / res.a_base
     };
     let lo = lce0 - 2.0 * h * vmax_top;
-    let hi = lce0.max(lmtu_next - p.lslack());
+    let slack_end = lmtu_next - p.lslack();
+    let hi = if slack_end > lce0 { slack_end } else { lce0 };
     let b = Bracketed::new(lo, hi, lce_guess, opts.tol_lce_rel * p.lce_opt());
     (res, b)
 }
@@ -516,6 +563,7 @@ fn finish_step(
     lmtu_next: f64,
     stim: f64,
     dt: f64,
+    inv_dt: f64,
     lce: f64,
     iterations: u32,
 ) -> Result<StepOutput, MuscleError> {
@@ -528,7 +576,7 @@ fn finish_step(
     }
     Ok(StepOutput {
         state: MuscleState { act, lce },
-        vce: (lce - state.lce) / dt,
+        vce: (lce - state.lce) * inv_dt,
         fce: see_force(p.k_see(), p.lslack(), lmtu_next - lce),
         fiso: p.fiso_at(lce).0,
         stim,
@@ -550,11 +598,12 @@ fn solve_step(
     opts: &ImplicitOptions,
     lce_guess: f64,
 ) -> Result<StepOutput, MuscleError> {
-    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, opts, lce_guess);
+    let inv_dt = 1.0 / dt;
+    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, inv_dt, opts, lce_guess);
     for it in 1..=opts.max_iter {
         let (r, dr) = res.eval(b.x);
         match b.update(r, dr) {
-            Next::Root(x) => return finish_step(p, state, act, lmtu_next, stim, dt, x, it),
+            Next::Root(x) => return finish_step(p, state, act, lmtu_next, stim, dt, inv_dt, x, it),
             Next::Continue => {}
             Next::Failed => break,
         }
@@ -582,37 +631,67 @@ pub fn step_implicit_batch<const N: usize>(
     memos: &mut [StepMemo; N],
     out: &mut [StepOutput; N],
 ) -> Result<(), (usize, MuscleError)> {
-    for i in 0..N {
-        check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
+    if N == 0 {
+        return Ok(());
     }
-    let act: [f64; N] = std::array::from_fn(|i| {
+    if !batch_inputs_ok(states, lmtu_next, stim, dt) {
+        for i in 0..N {
+            check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
+        }
+    }
+    let inv_dt = 1.0 / dt;
+    let mut act = [0.0; N];
+    // (placeholders, each overwritten below before it is used)
+    let placeholder = (
+        Residual {
+            p: &params[0],
+            lce0: 0.0,
+            inv_h: 0.0,
+            lmtu_next: 0.0,
+            scale: 0.0,
+            a_base: 0.0,
+        },
+        Bracketed::new(0.0, 0.0, 0.0, 0.0),
+    );
+    let mut solves = [placeholder; N];
+    for i in 0..N {
         let p = &params[i];
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
-        u + (states[i].act - u) * decay
-    });
-    let mut solves: [(Residual<'_>, Bracketed); N] = std::array::from_fn(|i| {
-        let m = &memos[i];
-        let guess = states[i].lce + (2.0 * m.vce - m.vce_prev) * dt;
-        setup_step(
-            &params[i],
-            &states[i],
-            act[i],
-            lmtu_next[i],
-            dt,
-            opts,
-            guess,
-        )
-    });
-    // per muscle: 0 = running, else the iteration that found the root
+        act[i] = u + (states[i].act - u) * decay;
+        let guess = memos[i].lce_guess(states[i].lce, dt);
+        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
+    }
+    // per muscle: the iteration that found the root (0: none yet); the first iteration
+    // evaluates every muscle, the later ones those still running (ascending)
     let mut found = [0u32; N];
     let mut lce = [0.0; N];
-    for it in 1..=opts.max_iter {
-        let mut running = false;
+    let mut running = [0usize; N];
+    let mut n_running = 0;
+    if opts.max_iter >= 1 {
         for i in 0..N {
-            if found[i] != 0 {
-                continue;
+            let (res, b) = &mut solves[i];
+            let (r, dr) = res.eval(b.x);
+            match b.update(r, dr) {
+                Next::Root(x) => {
+                    lce[i] = x;
+                    found[i] = 1;
+                }
+                Next::Continue => {
+                    running[n_running] = i;
+                    n_running += 1;
+                }
+                Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
+        }
+    }
+    for it in 2..=opts.max_iter {
+        if n_running == 0 {
+            break;
+        }
+        let mut kept = 0;
+        for k in 0..n_running {
+            let i = running[k];
             let (res, b) = &mut solves[i];
             let (r, dr) = res.eval(b.x);
             match b.update(r, dr) {
@@ -620,13 +699,14 @@ pub fn step_implicit_batch<const N: usize>(
                     lce[i] = x;
                     found[i] = it;
                 }
-                Next::Continue => running = true,
+                Next::Continue => {
+                    running[kept] = i;
+                    kept += 1;
+                }
                 Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
         }
-        if !running {
-            break;
-        }
+        n_running = kept;
     }
     for i in 0..N {
         if found[i] == 0 {
@@ -639,16 +719,60 @@ pub fn step_implicit_batch<const N: usize>(
             lmtu_next[i],
             stim[i],
             dt,
+            inv_dt,
             lce[i],
             found[i],
         )
         .map_err(|e| (i, e))?;
     }
     for i in 0..N {
-        memos[i].vce_prev = memos[i].vce;
-        memos[i].vce = out[i].vce;
+        memos[i].push(out[i].vce);
     }
     Ok(())
+}
+
+/// Whether [`check_step_inputs`] passes for every muscle, by reductions instead of one
+/// test per value (the detailed checks, which name the error, run only when this fails):
+/// a finite sum means every term is finite (an infinity or NaN makes it infinite or NaN;
+/// an overflow of finite terms only sends the batch to the detailed checks), and then
+/// the smallest ACT and LCE must be > 0 and STIM within [0, 1].
+#[inline(always)]
+fn batch_inputs_ok<const N: usize>(
+    states: &[MuscleState; N],
+    lmtu_next: &[f64; N],
+    stim: &[f64; N],
+    dt: f64,
+) -> bool {
+    let (mut sum_act, mut sum_lce, mut sum_lmtu, mut sum_stim) = (0.0, 0.0, 0.0, 0.0);
+    let (mut min_act, mut min_lce) = (f64::INFINITY, f64::INFINITY);
+    // (starting from 0, which is within [0, 1], changes neither test)
+    let (mut min_stim, mut max_stim) = (0.0f64, 0.0f64);
+    for i in 0..N {
+        let s = &states[i];
+        sum_act += s.act;
+        sum_lce += s.lce;
+        sum_lmtu += lmtu_next[i];
+        sum_stim += stim[i];
+        // (comparisons rather than f64::min/max: a NaN is caught by the sums)
+        min_act = if s.act < min_act { s.act } else { min_act };
+        min_lce = if s.lce < min_lce { s.lce } else { min_lce };
+        min_stim = if stim[i] < min_stim {
+            stim[i]
+        } else {
+            min_stim
+        };
+        max_stim = if stim[i] > max_stim {
+            stim[i]
+        } else {
+            max_stim
+        };
+    }
+    (sum_act + sum_lce + sum_lmtu + sum_stim + dt).is_finite()
+        && min_act > 0.0
+        && min_lce > 0.0
+        && min_stim >= 0.0
+        && max_stim <= 1.0
+        && dt > 0.0
 }
 
 /// LCE of the isometric equilibrium (see [`MuscleState::isometric`]).

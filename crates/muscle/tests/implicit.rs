@@ -361,8 +361,9 @@ fn loose() -> ImplicitOptions {
     }
 }
 
-/// The memo path is `step_implicit_from_guess` with the guess `LCE + (2·VCE − VCE_prev)·dt`
-/// of the last two steps, bit for bit (the cached activation decay factor included).
+/// The memo path is `step_implicit_from_guess` with the guess
+/// `LCE + (4·(VCE + VCE_prev2) − 6·VCE_prev − VCE_prev3)·dt` of the last four steps, bit
+/// for bit (the cached activation decay factor included).
 #[test]
 fn memo_steps_equal_guessed_steps_bit_for_bit() {
     let p = muscle("gastrocnemius");
@@ -371,22 +372,29 @@ fn memo_steps_equal_guessed_steps_bit_for_bit() {
     for opts in [ImplicitOptions::default(), loose()] {
         let mut s = MuscleState::isometric(&p, l0, 0.05).unwrap();
         let mut memo = StepMemo::default();
-        let (mut vce, mut vce_prev) = (0.0, 0.0);
+        let (mut vce, mut vce_prev, mut vce_prev2, mut vce_prev3) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..500 {
             let t = (k + 1) as f64 * dt;
             let lmtu = l0 + 0.15 * p.lce_opt() * (2.0 * std::f64::consts::PI * 1.5 * t).sin();
             let stim = if (t * 1.5).fract() < 0.4 { 0.7 } else { 0.02 };
             let a = step_implicit_memo(&p, &s, lmtu, stim, dt, &opts, &mut memo).unwrap();
-            let guess = s.lce + (2.0 * vce - vce_prev) * dt;
+            let guess = s.lce + (4.0 * (vce + vce_prev2) - 6.0 * vce_prev - vce_prev3) * dt;
             let b = step_implicit_from_guess(&p, &s, lmtu, stim, dt, &opts, guess).unwrap();
             assert_eq!(a, b, "step {k}");
-            assert_eq!((memo.vce, memo.vce_prev), (a.vce, vce));
+            assert_eq!(
+                (memo.vce, memo.vce_prev, memo.vce_prev2, memo.vce_prev3),
+                (a.vce, vce, vce_prev, vce_prev2)
+            );
             s = a.state;
+            vce_prev3 = vce_prev2;
+            vce_prev2 = vce_prev;
             vce_prev = vce;
             vce = a.vce;
         }
     }
     assert_eq!(StepMemo::with_vce(0.3).vce_prev, 0.3);
+    assert_eq!(StepMemo::with_vce(0.3).vce_prev2, 0.3);
+    assert_eq!(StepMemo::with_vce(0.3).vce_prev3, 0.3);
 }
 
 /// The stiff case of numerics.md (glutei at ACT_min, tendon suddenly at 0.2·FMAX,
@@ -555,7 +563,8 @@ fn batch_equals_per_muscle_steps_bit_for_bit() {
             assert_eq!(memos, memos_seq);
         }
         // a bad excitation in muscle 5
-        let velocities = |m: &[StepMemo; 8]| m.map(|m| (m.vce, m.vce_prev));
+        let velocities =
+            |m: &[StepMemo; 8]| m.map(|m| (m.vce, m.vce_prev, m.vce_prev2, m.vce_prev3));
         let before = velocities(&memos);
         let stim = [0.5, 0.5, 0.5, 0.5, 0.5, 1.5, 0.5, 0.5];
         let mut out = [StepOutput::default(); 8];
@@ -574,5 +583,55 @@ fn batch_equals_per_muscle_steps_bit_for_bit() {
             Err((_, MuscleError::NotConverged { iterations: 1, .. }))
         ));
         assert_eq!(velocities(&memos), before);
+    }
+}
+
+/// A bad input anywhere in the batch gives the error of the per-muscle step for the
+/// lowest such muscle (the batch tests its inputs by reductions first).
+#[test]
+fn batch_input_errors_match_the_per_muscle_checks() {
+    let set = umb03_eight().unwrap();
+    let params: [MuscleParams; 8] = std::array::from_fn(|i| set.iter().nth(i).unwrap().params);
+    let dt = 2e-3;
+    let l0: [f64; 8] = std::array::from_fn(|i| params[i].lce_opt() + 1.02 * params[i].lslack());
+    let s: [MuscleState; 8] =
+        std::array::from_fn(|i| MuscleState::isometric(&params[i], l0[i], 0.05).unwrap());
+    let opts = ImplicitOptions::default();
+    let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -1e-3, 1.5];
+    for which in 0..4 {
+        for &x in &bad {
+            for i in [0, 3, 7] {
+                let (mut st, mut lmtu, mut stim) = (s, l0, [0.5; 8]);
+                match which {
+                    0 => st[i].act = x,
+                    1 => st[i].lce = x,
+                    2 => lmtu[i] = x,
+                    _ => stim[i] = x,
+                }
+                let mut memo = StepMemo::default();
+                let want =
+                    step_implicit_memo(&params[i], &st[i], lmtu[i], stim[i], dt, &opts, &mut memo);
+                let mut memos = [StepMemo::default(); 8];
+                let mut out = [StepOutput::default(); 8];
+                let got = step_implicit_batch(
+                    &params, &st, &lmtu, &stim, dt, &opts, &mut memos, &mut out,
+                );
+                match (want, got) {
+                    (Err(w), Err((j, g))) => {
+                        assert_eq!((j, format!("{g:?}")), (i, format!("{w:?}")), "{which} {x}")
+                    }
+                    // valid for this input (e.g. a long LMTU or STIM 0): the batch too
+                    (Ok(_), got) => assert!(got.is_ok(), "{which} {x} {i}: {got:?}"),
+                    (Err(w), Ok(())) => panic!("{which} {x} {i}: batch passed, single gave {w}"),
+                }
+            }
+        }
+    }
+    // a bad dt is reported for the first muscle
+    let mut memos = [StepMemo::default(); 8];
+    let mut out = [StepOutput::default(); 8];
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let got = step_implicit_batch(&params, &s, &l0, &[0.5; 8], dt, &opts, &mut memos, &mut out);
+        assert!(matches!(got, Err((0, _))), "dt {dt}: {got:?}");
     }
 }
