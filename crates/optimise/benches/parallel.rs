@@ -86,6 +86,9 @@ fn main() {
     let load1 = load_average();
     let t1 = r1.iter().copied().fold(f64::INFINITY, f64::min);
     let t2 = r2.iter().copied().fold(f64::INFINITY, f64::min);
+    // each round's own ratio: a burst of load that lasts a round hits both variants
+    let mut per_round: Vec<f64> = r1.iter().zip(&r2).map(|(a, b)| a / b / 2.0).collect();
+    let per_round_eff = median(&mut per_round);
     let (m1, m2) = (median(&mut r1), median(&mut r2));
     let speedup = t1 / t2;
     println!(
@@ -106,6 +109,10 @@ fn main() {
         "speedup {speedup:.3}, parallel efficiency {:.1} % (medians: {:.1} %)",
         100.0 * speedup / 2.0,
         100.0 * m1 / m2 / 2.0
+    );
+    println!(
+        "parallel efficiency, median of the {rounds} per-round ratios: {:.1} %",
+        100.0 * per_round_eff
     );
     println!(
         "load average (1 min) before/after: {:?} / {:?} on {} cores",
