@@ -47,4 +47,18 @@ fn shipped_walk_1_2_replays_to_its_provenance_exactly() {
     let speed = sim["mean_speed_m_per_s"].as_f64().unwrap();
     assert!((speed - 1.2).abs() <= 0.05, "speed {speed}");
     assert!(sim["fell_at_s"].is_null() && sim["non_foot_contact"].is_null());
+    // and a step as defined: the left foot leaves the ground after the opening double
+    // support and lands within the problem's grace of the end; the feet do not skate
+    let s = metab_optimise::WalkSettings::default();
+    let t = sim["duration_s"].as_f64().unwrap();
+    let swing = &sim["swing_foot"];
+    assert!(swing["liftoff_s"].as_f64().is_some(), "no toe-off: {swing}");
+    if let Some(td) = swing["touchdown_s"].as_f64() {
+        assert!(
+            t - td <= s.touchdown_grace_s + 1e-9,
+            "touchdown {td} s of {t} s"
+        );
+    }
+    let slip = sim["foot_slip_m"].as_f64().unwrap();
+    assert!(slip <= s.slip_grace_m + 0.005, "foot slip {slip} m");
 }

@@ -108,6 +108,10 @@ struct SimulateSummary<'a> {
     non_foot_ground_contact: bool,
     non_foot_contact: &'a Option<metab_gait::GroundTouch>,
     fell_at_s: Option<f64>,
+    swing_foot: metab_gait::SwingFoot,
+    foot_slip_m: f64,
+    contact_work_j: f64,
+    muscle_work_j: f64,
     muscles: &'a [metab_gait::MuscleEnergyReport],
     final_state: &'a metab_gait::GaitState,
 }
@@ -162,6 +166,10 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             non_foot_ground_contact: o.non_foot_contact.is_some(),
             non_foot_contact: &o.non_foot_contact,
             fell_at_s: o.fell_at_s,
+            swing_foot: o.swing_foot,
+            foot_slip_m: o.foot_slip_m,
+            contact_work_j: o.contact_work_j,
+            muscle_work_j: o.muscle_work_j,
             muscles: &o.muscles,
             final_state: &o.final_state,
         };
@@ -212,6 +220,23 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         )?,
         None => writeln!(out, "  fell                     no")?,
     }
+    let at = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{t:.3} s"));
+    writeln!(
+        out,
+        "  swing (left) foot        toe-off {}, touchdown {} (first step)",
+        at(o.swing_foot.liftoff_s),
+        at(o.swing_foot.touchdown_s)
+    )?;
+    writeln!(
+        out,
+        "  foot slip                {:.1} mm (loaded heel/toe points, summed)",
+        o.foot_slip_m * 1e3
+    )?;
+    writeln!(
+        out,
+        "  work on the skeleton     muscles {:+.2} J, ground contact {:+.2} J",
+        o.muscle_work_j, o.contact_work_j
+    )?;
     writeln!(out, "  muscle energy (J): ")?;
     for m in &o.muscles {
         writeln!(

@@ -51,7 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "load_average_1min_start_end": summary.load_average,
         "stop": summary.stop,
         "best_cost": summary.best_cost,
-        "cost_terms_periodicity_speed_cot_borrowed": e.terms,
+        "cost_terms_periodicity_speed_cot_borrowed_touchdown_slip": e.terms,
         "meets_targets": summary.meets_targets,
         "winter_correlation_hip_knee_ankle": summary.winter_correlation_hip_knee_ankle,
         "periodicity": e.summary.as_ref().map(|s| s.periodicity),
@@ -66,6 +66,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "cost_of_transport_j_per_kg_m": o.cost_of_transport_j_per_kg_m,
             "fell_at_s": o.fell_at_s,
             "non_foot_contact": o.non_foot_contact,
+            "swing_foot": o.swing_foot,
+            "foot_slip_m": o.foot_slip_m,
         },
     });
     let mut shipped = params.clone();
