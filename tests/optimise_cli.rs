@@ -80,3 +80,109 @@ fn bad_problem_options_are_clear_errors() {
     assert!(err.contains("own settings"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_model_file_is_recorded_and_resume_reloads_it() {
+    let dir = temp_dir("optimise-cli", "model");
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/models/gait2d-mjcontact.xml");
+    // a copy, so the test can change it under the run
+    let mjcf = dir.join("mjcontact.xml");
+    std::fs::copy(shipped, &mjcf).unwrap();
+    let mjcf_s = mjcf.to_str().unwrap();
+    let out = dir.join("run");
+    let out_s = out.to_str().unwrap();
+    let (code, stdout, err) = metab(
+        "walk",
+        &[
+            "optimise", "--model", mjcf_s, "--budget", "36", "--quiet", "--out", out_s,
+        ],
+    );
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert!(stdout.contains("(MuJoCo contact)"), "{stdout}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let model = &run["spec"]["model"];
+    assert_eq!(
+        model["mjcf"].as_str().unwrap(),
+        std::fs::canonicalize(&mjcf).unwrap().to_str().unwrap()
+    );
+    assert_eq!(model["mjcf_sha256"].as_str().unwrap().len(), 64);
+    // the best step's log names the same model: replay re-simulates it bit for bit
+    let (code, stdout, err) = metab("replay", &[out.join("best.mcap").to_str().unwrap()]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert!(stdout.contains("mjcontact.xml"), "{stdout}");
+    // --resume reloads the run's model, takes no other, and refuses a changed file
+    let (code, stdout, err) = metab("walk", &["optimise", "--resume", "--quiet", "--out", out_s]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert!(stdout.contains("(MuJoCo contact)"), "{stdout}");
+    let (code, _, err) = metab(
+        "walk",
+        &["optimise", "--resume", "--model", shipped, "--out", out_s],
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("own settings"), "{err}");
+    let mut text = std::fs::read_to_string(&mjcf).unwrap();
+    text.push_str("<!-- changed -->\n");
+    std::fs::write(&mjcf, text).unwrap();
+    let (code, _, err) = metab("walk", &["optimise", "--resume", "--quiet", "--out", out_s]);
+    assert_ne!(code, 0);
+    assert!(err.contains("changed since the run started"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // without --model, the shipped explicit-contact model is recorded
+    let run = short_run(&dir.join("default"), &[]);
+    assert!(run["spec"]["model"]["mjcf"]
+        .as_str()
+        .unwrap()
+        .ends_with("models/gait2d.xml"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_bad_model_is_a_clear_error() {
+    let dir = temp_dir("optimise-cli", "bad-model");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("run");
+    let malformed = dir.join("malformed.xml");
+    std::fs::write(&malformed, "<mujoco><worldbody><body").unwrap();
+    // a valid MJCF that is not the gait model
+    let knee = concat!(env!("CARGO_MANIFEST_DIR"), "/models/knee-ergometer.xml");
+    let cases: [(&str, &str); 4] = [
+        ("/nonexistent.xml", "--model /nonexistent.xml"),
+        (malformed.to_str().unwrap(), "malformed.xml"),
+        (knee, "expected nq = nv = 9"),
+        ("", "--model"),
+    ];
+    for (model, needle) in cases {
+        let args = [
+            "optimise",
+            "--model",
+            model,
+            "--budget",
+            "36",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let (code, stdout, err) = metab("walk", &args);
+        assert_ne!(code, 0, "{model}: {stdout}");
+        assert!(err.contains(needle), "{model}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!out.join("run.json").exists(), "{model}: a run was started");
+    }
+    let (code, _, err) = metab(
+        "walk",
+        &[
+            "optimise",
+            "--muscles",
+            "/nonexistent.json",
+            "--budget",
+            "36",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("--muscles /nonexistent.json"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -13,9 +13,10 @@ use std::sync::Arc;
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use metab_gait::{GaitModel, SimOptions, StepParams};
+use metab_gait::{ContactKind, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use metab_optimise::driver::{
-    run_search, Budget, Invocation, Manifest, ProgressLine, ProgressSink, RunSpec, SolverKind,
+    run_search, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink, RunSpec,
+    SolverKind,
 };
 use metab_optimise::{Objective, WalkProblem, WalkSettings};
 
@@ -64,6 +65,16 @@ pub struct OptimiseArgs {
     /// ranges.
     #[arg(long, value_name = "FILE")]
     init: Option<PathBuf>,
+    /// MJCF model [default: the repository's models/gait2d.xml, the explicit heel/toe
+    /// contact law]. The ground contact follows the file: models/gait2d-mjcontact.xml
+    /// uses MuJoCo's own contacts. Recorded in run.json (with its SHA-256); --resume
+    /// reloads it.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Muscle parameter file [default: the shipped models/muscles.json]. Recorded like
+    /// --model.
+    #[arg(long, value_name = "FILE")]
+    muscles: Option<PathBuf>,
     /// Continue the run in --out from its checkpoint (its settings are kept).
     #[arg(long)]
     resume: bool,
@@ -116,7 +127,8 @@ impl ProgressSink for Bar {
 ///
 /// # Errors
 /// Bad arguments, an output directory that already holds a run (without `--resume`), a
-/// missing checkpoint (with `--resume`), a model that does not load, file errors.
+/// missing checkpoint or changed model files (with `--resume`), a model that does not load,
+/// file errors.
 pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let spec = if a.resume {
@@ -130,6 +142,8 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             || a.settings.is_some()
             || a.objective.is_some()
             || a.init.is_some()
+            || a.model.is_some()
+            || a.muscles.is_some()
         {
             anyhow::bail!(
                 "--resume continues the run in {} with its own settings; give only --out (and --threads)",
@@ -171,13 +185,13 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
                     .with_context(|| format!("--init: reading {}", path.display()))?,
             );
         }
+        spec.model = model_files(a.model.as_deref(), a.muscles.as_deref())?;
         spec.command = command;
         Some(spec)
     };
     if let Some(t) = a.threads {
         anyhow::ensure!(t >= 1, "--threads must be at least 1");
     }
-    let model = Arc::new(GaitModel::load_default().context("loading the gait model")?);
     // The run log (MCAP): one /optimiser record per generation, flushed as it goes.
     let logged_spec = match &spec {
         Some(s) => s.clone(),
@@ -190,6 +204,11 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
                 .spec
         }
     };
+    let source = model_source(&logged_spec.model);
+    if a.resume {
+        check_unchanged(&logged_spec.model, &source)?;
+    }
+    let model = Arc::new(source.load()?);
     let start = logged_spec.start(&WalkProblem::new(
         model.clone(),
         logged_spec.settings.clone(),
@@ -241,7 +260,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             serde_json::to_value(&logged_spec)?,
             logged_spec.seed,
             start,
-            &ModelSource::shipped(),
+            &source,
             model.timestep(),
         )?,
     )?;
@@ -260,7 +279,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     let best = StepParams::from_path(&best_path)?;
     simulate_and_log(
         &a.out.join("best.mcap"),
-        &ModelSource::shipped(),
+        &source,
         &model,
         &best,
         &SimOptions::default(),
@@ -268,6 +287,14 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     )
     .context("logging the best step")?;
     let b = &summary.best;
+    println!(
+        "model: {} ({} contact)",
+        source.model_path.display(),
+        match model.options().contact_kind {
+            ContactKind::Explicit => "explicit heel/toe",
+            ContactKind::Mujoco => "MuJoCo",
+        }
+    );
     if summary.interrupted {
         eprintln!(
             "interrupted: checkpoint and best-so-far saved in {}; continue with `metab walk optimise --out {} --resume`",
@@ -331,4 +358,72 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         log_name
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The model files of a new run: absolute paths and their SHA-256.
+fn model_files(
+    mjcf: Option<&std::path::Path>,
+    muscles: Option<&std::path::Path>,
+) -> anyhow::Result<ModelFiles> {
+    let absolute = |flag: &str, p: &std::path::Path| {
+        std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
+    };
+    let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
+    let muscles = muscles.map(|p| absolute("--muscles", p)).transpose()?;
+    let source = ModelSource {
+        model_path: mjcf.clone(),
+        muscles_path: muscles.clone(),
+        timestep_s: None,
+    };
+    let (mjcf_sha, muscles_sha) = source.hashes()?;
+    Ok(ModelFiles {
+        mjcf: Some(mjcf),
+        muscles,
+        mjcf_sha256: Some(mjcf_sha),
+        muscles_sha256: Some(muscles_sha),
+    })
+}
+
+/// Where a run's model comes from (older runs without model files: the shipped model).
+fn model_source(files: &ModelFiles) -> ModelSource {
+    ModelSource {
+        model_path: files
+            .mjcf
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_MODEL_PATH)),
+        muscles_path: files.muscles.clone(),
+        timestep_s: None,
+    }
+}
+
+/// A resumed run must continue on the files it started with.
+fn check_unchanged(files: &ModelFiles, source: &ModelSource) -> anyhow::Result<()> {
+    let (mjcf_sha, muscles_sha) = source
+        .hashes()
+        .context("--resume: reading the run's model files")?;
+    for (name, path, then, now) in [
+        (
+            "model",
+            source.model_path.display().to_string(),
+            &files.mjcf_sha256,
+            mjcf_sha,
+        ),
+        (
+            "muscle file",
+            source
+                .muscles_path
+                .as_ref()
+                .map_or("(shipped)".into(), |p| p.display().to_string()),
+            &files.muscles_sha256,
+            muscles_sha,
+        ),
+    ] {
+        if let Some(then) = then {
+            anyhow::ensure!(
+                *then == now,
+                "--resume: the run's {name} {path} changed since the run started (SHA-256 {then} then, {now} now); a search cannot continue on a different model"
+            );
+        }
+    }
+    Ok(())
 }

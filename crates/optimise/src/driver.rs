@@ -2,7 +2,8 @@
 //! with per-run checkpoints, resume, progress, and the result files.
 //!
 //! Files in the output directory:
-//! * `run.json` — the run manifest (run id, settings, solver, budget, seed, command);
+//! * `run.json` — the run manifest (run id, settings, solver, budget, seed, model files,
+//!   command);
 //! * `checkpoint/<run-id>.arg` — argmin file checkpoint, saved every generation;
 //! * `progress.jsonl` — one JSON line per generation;
 //! * `best.json` — the best step parameters (a file `metab walk simulate` accepts);
@@ -117,8 +118,34 @@ pub struct RunSpec {
     /// `init_file`): e.g. the best step of a Winter-tracking run. Default none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init: Option<StepParams>,
+    /// The model files the search runs on (`--model`, `--muscles`); a resumed run reloads
+    /// them. Default (runs written before the field existed): the shipped
+    /// `models/gait2d.xml` and muscles.
+    #[serde(default)]
+    pub model: ModelFiles,
     /// The command line that started the run (for the result files).
     pub command: String,
+}
+
+/// The model files of a run, as recorded in `run.json`. The caller loads the model from
+/// them (the driver takes a loaded [`GaitModel`]) and fills in the hashes, so a resume can
+/// refuse files that changed since the run started.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFiles {
+    /// The MJCF (absolute path); `None` = the shipped `models/gait2d.xml`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf: Option<PathBuf>,
+    /// The muscle parameter file (absolute path); `None` = the shipped muscles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscles: Option<PathBuf>,
+    /// SHA-256 (hex) of the MJCF when the run started; `None` = not recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf_sha256: Option<String>,
+    /// SHA-256 (hex) of the muscle parameters (the built-in text when shipped) when the run
+    /// started; `None` = not recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscles_sha256: Option<String>,
 }
 
 impl RunSpec {
@@ -138,6 +165,7 @@ impl RunSpec {
             start_step_s: 0.55,
             start_amplitudes: [0.05, 0.35],
             init: None,
+            model: ModelFiles::default(),
             command: String::new(),
         }
     }
@@ -656,4 +684,29 @@ fn write_json<T: Serialize>(p: &Path, v: &T) -> Result<(), OptimiseError> {
         path: p.display().to_string(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_json_without_model_files_parses_as_the_shipped_model() {
+        let mut spec = RunSpec::new(1.2, SolverKind::Cmaes, Budget::Evaluations(10), 1);
+        let mut v = serde_json::to_value(&spec).unwrap();
+        // a run.json written before the field existed
+        assert!(v.as_object_mut().unwrap().remove("model").is_some());
+        let old: RunSpec = serde_json::from_value(v).unwrap();
+        assert_eq!(old.model, ModelFiles::default());
+        assert_eq!(old, spec);
+        // the files round-trip
+        spec.model = ModelFiles {
+            mjcf: Some("/m/gait2d-mjcontact.xml".into()),
+            muscles: None,
+            mjcf_sha256: Some("ab".repeat(32)),
+            muscles_sha256: Some("cd".repeat(32)),
+        };
+        let back: RunSpec = serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+    }
 }
