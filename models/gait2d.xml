@@ -26,6 +26,31 @@
   ground contact are computed in Rust and applied through qfrc_applied / xfrc_applied; the hinge
   "range" attributes below are limited="false" and only record the gait2d ranges of motion.
 
+  Ground contact: why the explicit law (issue 4, item 1). gait2d-mjcontact.xml is this model with
+  MuJoCo's own soft contacts at the same heel/toe points. A gait was optimised on EACH model with
+  the same settings (walk optimise defaults, 150000 evaluations, seed 1, commit 7a59861; the exact
+  commands are in README.md under "Ground contact"), then each best step was simulated on its own
+  model (crates/optimise/examples/grf_compare.rs): the right foot's GRF over a stride is built
+  from the step by symmetry (0-50 % right foot, 50-100 % left foot), in body weights, against
+  Winter's normal gait (0 % of the cycle at each model's own right heel strike):
+                                          explicit    MuJoCo     Winter
+    correlation vertical / horizontal     0.87/0.90   0.61/0.38
+    RMS difference vertical / horiz., BW  0.26/0.04   0.49/0.11
+    1st vertical peak, BW (% cycle)       1.68 (6)    3.80 (2)   1.10 (14)
+    2nd vertical peak, BW (% cycle)       1.43 (48)   1.15 (34)  1.08 (48)
+    stance (toe-off), % cycle             58          47         64
+    metabolic rate W/kg, CoT J/(kg m)     5.31, 4.42  5.59, 4.65
+    us per simulated 2 ms step (median)   5.8-7.3     8.4-11.9   (4 runs of 21, busy 2-core machine)
+  Chosen: the explicit law. Its optimum walks (double support, no flight) and follows Winter's
+  double hump once aligned at heel strike; it is cheaper, and 1.5-1.9x faster per step. The
+  MuJoCo-contact optimum has a 3.8 BW heel-strike spike, and each foot bears weight for only 47 %
+  of the cycle, so both feet are off the ground for about 6 %: it runs. Caveats: both overshoot
+  Winter's peaks (the explicit first peak by 0.6 BW, and early) and both stances are short; with 0 %
+  at the step's start instead (the optimiser's convention; the explicit gait's heel strike falls
+  at 12 % of its cycle, the MuJoCo one's at 3 %) the vertical/horizontal correlations are
+  0.47/0.42 (explicit) and 0.75/0.57 (MuJoCo), a phase offset rather than a shape difference.
+  One seed per model: a second seed would show how much of this is the search.
+
   Calibration against normal gait (issue 4 section 3; `metab walk calibrate`, test
   calibration_target_every_muscle_reaches_fiso_half): Winter's angles through these paths with
   the van Soest parabola (width 0.56) and models/muscles.json give, per muscle, max FISO over

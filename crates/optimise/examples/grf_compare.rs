@@ -11,7 +11,8 @@
 //! the stance phase, BW, and their timing, % cycle), stance duration (% cycle, the foot
 //! bearing more than `FOOT_CONTACT_FORCE_N`), the mean vertical force of both feet over the
 //! step (a periodic step carries its body weight: ≈ 1 BW), speed, metabolic rate, cost of
-//! transport, and µs per simulated step (median of 5 unrecorded repeats).
+//! transport, and µs per simulated step (median and minimum of 21 unrecorded repeats,
+//! interleaved between the gaits).
 //!
 //! ```text
 //! cargo run --release -p metab-optimise --example grf_compare -- RUN_DIR|STEP.json=MODEL.xml ...
@@ -32,7 +33,9 @@ use metab_optimise::driver::Manifest;
 use metab_optimise::problem::pearson;
 
 const G: f64 = 9.81;
-const REPEATS: usize = 5;
+/// Timed repeats of each step, interleaved between the gaits (a burst of load on the
+/// shared machine then hits all of them).
+const REPEATS: usize = 21;
 
 /// A step, the files it came from, and the model it was optimised on.
 struct Case {
@@ -78,7 +81,10 @@ struct Row {
     cot: f64,
     clean: bool,
     foot_slip_m: f64,
-    us_per_step: f64,
+    /// µs per simulated step: median and minimum of [`REPEATS`] unrecorded runs.
+    us_per_step: [f64; 2],
+    model: GaitModel,
+    params: StepParams,
     shape: Shape,
     mean_fz_both_bw: f64,
     /// Vertical and horizontal GRF at Winter's percentages, BW: as stepped, and from the
@@ -107,18 +113,21 @@ struct Fit {
 #[derive(Clone, Copy)]
 struct Peaks {
     first_bw: f64,
-    first_pct: f64,
+    /// % cycle after heel strike (as all `_after_hs` fields).
+    first_after_hs: f64,
     second_bw: f64,
-    second_pct: f64,
+    second_after_hs: f64,
+    /// Time the foot bears weight, % cycle.
     stance_pct: f64,
-    /// Start and end of the stance phase (heel strike, toe-off), % cycle.
+    /// Heel strike (the start of the stance phase), % cycle from the cycle's 0 %.
     on_pct: f64,
-    off_pct: f64,
+    /// Toe-off (the end of the stance phase).
+    off_after_hs: f64,
 }
 
 /// Peaks and stance of a vertical GRF sampled evenly over one cycle (`fz[k]` at
-/// `100 k / n` %), BW: the stance phase is the longest run of loaded samples (cyclic), the
-/// peaks the maxima over its first and second half.
+/// `100 k / n` %), BW: the stance phase is the longest run of loaded samples (cyclic, from
+/// heel strike to toe-off), the peaks the maxima over its first and second half.
 fn peaks(fz: &[f64], loaded_bw: f64) -> Peaks {
     let n = fz.len();
     let loaded: Vec<bool> = fz.iter().map(|&f| f > loaded_bw).collect();
@@ -140,7 +149,7 @@ fn peaks(fz: &[f64], loaded_bw: f64) -> Peaks {
     }
     let max_over = |from: usize, to: usize| {
         (from..to)
-            .map(|k| (fz[(best_start + k) % n], best_start + k))
+            .map(|k| (fz[(best_start + k) % n], k))
             .fold(
                 (f64::NAN, 0),
                 |a, b| if b.0 > a.0 || a.0.is_nan() { b } else { a },
@@ -151,12 +160,12 @@ fn peaks(fz: &[f64], loaded_bw: f64) -> Peaks {
     let (second_bw, k2) = max_over(half, best_len.max(1));
     Peaks {
         first_bw,
-        first_pct: pct(k1),
+        first_after_hs: pct(k1),
         second_bw,
-        second_pct: pct(k2),
+        second_after_hs: pct(k2),
         stance_pct,
         on_pct: pct(best_start),
-        off_pct: pct(best_start + best_len),
+        off_after_hs: 100.0 * best_len as f64 / n as f64,
     }
 }
 
@@ -249,14 +258,6 @@ fn analyse(case: &Case, winter: &WinterGait) -> Result<Row, Box<dyn std::error::
     let pk = peaks(&cycle[0], FOOT_CONTACT_FORCE_N / bw);
     let (as_stepped, curve) = compare(winter, &cycle, 0.0);
     let (at_heel_strike, curve_hs) = compare(winter, &cycle, pk.on_pct);
-    // speed: median of unrecorded repeats
-    let mut us = vec![];
-    for _ in 0..REPEATS {
-        let t0 = Instant::now();
-        let r = simulate(&model, &p, &SimOptions::default())?;
-        us.push(t0.elapsed().as_secs_f64() * 1e6 / r.steps.max(1) as f64);
-    }
-    us.sort_by(f64::total_cmp);
     Ok(Row {
         label: case.label.clone(),
         contact: match model.options().contact_kind {
@@ -269,7 +270,9 @@ fn analyse(case: &Case, winter: &WinterGait) -> Result<Row, Box<dyn std::error::
         cot: o.cost_of_transport_j_per_kg_m,
         clean: o.clean(),
         foot_slip_m: o.foot_slip_m,
-        us_per_step: us[REPEATS / 2],
+        us_per_step: [f64::NAN; 2],
+        model,
+        params: p,
         shape: Shape {
             as_stepped,
             at_heel_strike,
@@ -309,6 +312,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         rows.push(analyse(&case, &winter)?);
     }
+    // speed: unrecorded repeats, interleaved
+    let mut us = vec![vec![]; rows.len()];
+    for _ in 0..REPEATS {
+        for (r, u) in rows.iter().zip(&mut us) {
+            let t0 = Instant::now();
+            let o = simulate(&r.model, &r.params, &SimOptions::default())?;
+            u.push(t0.elapsed().as_secs_f64() * 1e6 / o.steps.max(1) as f64);
+        }
+    }
+    for (r, mut u) in rows.iter_mut().zip(us) {
+        u.sort_by(f64::total_cmp);
+        r.us_per_step = [u[REPEATS / 2], u[0]];
+    }
     // Winter against itself: its peaks and stance (threshold 10 N at 75 kg)
     let wp = peaks(&winter.grf_y_bw, FOOT_CONTACT_FORCE_N / (75.0 * G));
     println!(
@@ -316,7 +332,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         metab_optimise::driver::load_average().unwrap_or(f64::NAN)
     );
     let line = |name: &str, f: &dyn Fn(&Row) -> String, w: String| {
-        let mut s = format!("{name:<34}");
+        let mut s = format!("{name:<36}");
         for r in &rows {
             s += &format!(" {:>18}", f(r));
         }
@@ -366,9 +382,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format!("{:.2}", wp.first_bw),
     );
     line(
-        "  at (% cycle)",
-        &pk(|p| p.first_pct),
-        format!("{:.0}", wp.first_pct),
+        "  at (% cycle after heel strike)",
+        &pk(|p| p.first_after_hs),
+        format!("{:.0}", wp.first_after_hs),
     );
     line(
         "2nd vertical peak (BW)",
@@ -376,9 +392,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format!("{:.2}", wp.second_bw),
     );
     line(
-        "  at (% cycle)",
-        &pk(|p| p.second_pct),
-        format!("{:.0}", wp.second_pct),
+        "  at (% cycle after heel strike)",
+        &pk(|p| p.second_after_hs),
+        format!("{:.0}", wp.second_after_hs),
     );
     line(
         "stance (% cycle)",
@@ -386,14 +402,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format!("{:.0}", wp.stance_pct),
     );
     line(
-        "  heel strike (% cycle)",
+        "  heel strike (% cycle from 0 %)",
         &pk(|p| p.on_pct),
         format!("{:.0}", wp.on_pct),
     );
     line(
-        "  toe-off (% cycle)",
-        &pk(|p| p.off_pct),
-        format!("{:.0}", wp.off_pct),
+        "  toe-off (% cycle after heel str.)",
+        &pk(|p| p.off_after_hs),
+        format!("{:.0}", wp.off_after_hs),
     );
     line(
         "mean Fz both feet over step (BW)",
@@ -424,7 +440,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     line(
         &format!("µs per step (median of {REPEATS})"),
-        &|r| format!("{:.1}", r.us_per_step),
+        &|r| format!("{:.1}", r.us_per_step[0]),
+        "".into(),
+    );
+    line(
+        &format!("µs per step (min of {REPEATS})"),
+        &|r| format!("{:.1}", r.us_per_step[1]),
         "".into(),
     );
     if let Some(path) = csv {
