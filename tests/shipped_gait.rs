@@ -47,11 +47,17 @@ fn shipped_walk_1_2_replays_to_its_provenance_exactly() {
     let speed = sim["mean_speed_m_per_s"].as_f64().unwrap();
     assert!((speed - 1.2).abs() <= 0.05, "speed {speed}");
     assert!(sim["fell_at_s"].is_null() && sim["non_foot_contact"].is_null());
-    // and a step as defined: the left foot leaves the ground after the opening double
-    // support and lands within the problem's grace of the end; the feet do not skate
+    // and a step as defined: the right foot lands at the start, the left foot leaves the
+    // ground after the opening double support and lands within the problem's grace of
+    // the end; the feet do not skate
     let s = metab_optimise::WalkSettings::default();
     let t = sim["duration_s"].as_f64().unwrap();
-    let swing = &sim["swing_foot"];
+    let swing = &sim["foot_events"];
+    let strike = swing["heel_strike_s"].as_f64().expect("right heel strike");
+    assert!(
+        strike <= s.touchdown_grace_s + 1e-9,
+        "heel strike at {strike} s"
+    );
     assert!(swing["liftoff_s"].as_f64().is_some(), "no toe-off: {swing}");
     if let Some(td) = swing["touchdown_s"].as_f64() {
         assert!(

@@ -108,7 +108,7 @@ struct SimulateSummary<'a> {
     non_foot_ground_contact: bool,
     non_foot_contact: &'a Option<metab_gait::GroundTouch>,
     fell_at_s: Option<f64>,
-    swing_foot: metab_gait::SwingFoot,
+    foot_events: metab_gait::FootEvents,
     foot_slip_m: f64,
     contact_work_j: f64,
     muscle_work_j: f64,
@@ -166,7 +166,7 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             non_foot_ground_contact: o.non_foot_contact.is_some(),
             non_foot_contact: &o.non_foot_contact,
             fell_at_s: o.fell_at_s,
-            swing_foot: o.swing_foot,
+            foot_events: o.foot_events,
             foot_slip_m: o.foot_slip_m,
             contact_work_j: o.contact_work_j,
             muscle_work_j: o.muscle_work_j,
@@ -223,9 +223,10 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     let at = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{t:.3} s"));
     writeln!(
         out,
-        "  swing (left) foot        toe-off {}, touchdown {} (first step)",
-        at(o.swing_foot.liftoff_s),
-        at(o.swing_foot.touchdown_s)
+        "  foot events              right heel strike {}, left toe-off {}, left touchdown {} (first step)",
+        at(o.foot_events.heel_strike_s),
+        at(o.foot_events.liftoff_s),
+        at(o.foot_events.touchdown_s)
     )?;
     writeln!(
         out,

@@ -66,6 +66,6 @@ pub use model::{ContactKind, GaitModel, GaitOptions, DEFAULT_MODEL_PATH, MJCONTA
 pub use params::{InitialState, SimOptions, StepParams};
 pub use sim::{mirror, EnergyLedger, GaitSim, GaitState, MuscleLedger, StepReport};
 pub use simulate::{
-    simulate, GroundTouch, MuscleEnergyReport, Outcome, SwingFoot, Trajectory,
+    simulate, FootEvents, GroundTouch, MuscleEnergyReport, Outcome, Trajectory,
     FOOT_CONTACT_FORCE_N, POINT_LOADED_N,
 };

@@ -115,9 +115,9 @@ pub struct Outcome {
     pub mechanical_energy_j: [f64; 2],
     /// First touch of the ground by anything but the feet, if any.
     pub non_foot_contact: Option<GroundTouch>,
-    /// Toe-off and touchdown of the swing foot in the first step.
+    /// Right heel strike, left toe-off and touchdown in the first step.
     #[serde(default)]
-    pub swing_foot: SwingFoot,
+    pub foot_events: FootEvents,
     /// Foot slip: the horizontal distance the four heel/toe points travelled while each
     /// bore more than [`POINT_LOADED_N`], summed over the points, m (a foot that rolls
     /// over its heel and toe without sliding has none).
@@ -191,11 +191,16 @@ pub const FOOT_CONTACT_FORCE_N: f64 = 10.0;
 /// [`Outcome::foot_slip_m`]), N.
 pub const POINT_LOADED_N: f64 = 5.0;
 
-/// The swing of the first step's swing foot (the left: the step runs from right heel
-/// strike to left heel strike): its toe-off ends the double support that starts the step,
-/// its touchdown is the next loading.
+/// Foot events of the first step (right heel strike to left heel strike): when the
+/// right (leading) foot first bears weight, and the left foot's toe-off, which ends the
+/// double support that opens the step, and its touchdown, the next loading. For a step as
+/// defined the heel strike is at the start and the touchdown at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct SwingFoot {
+pub struct FootEvents {
+    /// The first time the right foot's vertical ground force reached
+    /// [`FOOT_CONTACT_FORCE_N`], s (`None`: not within the first step).
+    #[serde(default)]
+    pub heel_strike_s: Option<f64>,
     /// Toe-off: the first time the left foot's vertical ground force fell below
     /// [`FOOT_CONTACT_FORCE_N`] after it had borne more, s (`None`: the foot never left
     /// the ground, or never bore weight before its touchdown: no double support).
@@ -238,7 +243,7 @@ pub fn simulate<P: PhysicsModel>(
     let mut fell = None;
     let (mut unconverged, mut max_it) = (0, 0);
     let mut steps = 0;
-    let mut swing = SwingFoot::default();
+    let mut swing = FootEvents::default();
     let mut left_loaded_once = false;
     let mut slip = 0.0;
     let mut foot_x: [f64; 4] = std::array::from_fn(|k| sim.body().site(k)[0]);
@@ -286,6 +291,12 @@ pub fn simulate<P: PhysicsModel>(
                 slip += (x1 - *x).abs();
             }
             *x = x1;
+        }
+        if swing.heel_strike_s.is_none()
+            && sim.time() <= params.step_duration_s
+            && rep.contact_force_n[0][1] + rep.contact_force_n[1][1] >= FOOT_CONTACT_FORCE_N
+        {
+            swing.heel_strike_s = Some(sim.time());
         }
         if swing.touchdown_s.is_none() && sim.time() <= params.step_duration_s {
             let loaded =
@@ -349,7 +360,7 @@ pub fn simulate<P: PhysicsModel>(
         passive_work_j: ledger.passive_work_j,
         mechanical_energy_j: [e0, sim.mechanical_energy()],
         non_foot_contact: touch,
-        swing_foot: swing,
+        foot_events: swing,
         foot_slip_m: slip,
         fell_at_s: fell,
         steps,

@@ -1,5 +1,5 @@
 //! Foot events of a simulation: the slip of loaded heel/toe points and the swing foot's
-//! toe-off and touchdown (`Outcome::foot_slip_m`, `Outcome::swing_foot`): small for a
+//! toe-off and touchdown (`Outcome::foot_slip_m`, `Outcome::foot_events`): small for a
 //! standing body, large for a known skating step.
 
 use metab_gait::names::NQ;
@@ -44,13 +44,15 @@ fn feet_that_stand_do_not_slip() {
     // moving forward at 1 m/s the body vaults over its feet: they stop within millimetres
     let moving = standing(1.0);
     assert!(moving.foot_slip_m < 0.005, "slip {} m", moving.foot_slip_m);
-    // standing on both feet, the left foot never leaves the ground
-    assert_eq!(still.swing_foot.liftoff_s, None);
-    assert_eq!(still.swing_foot.touchdown_s, None);
+    // standing on both feet: the right foot bears weight from the first step, the left
+    // never leaves the ground
+    assert!(still.foot_events.heel_strike_s.is_some_and(|t| t <= 0.004));
+    assert_eq!(still.foot_events.liftoff_s, None);
+    assert_eq!(still.foot_events.touchdown_s, None);
 }
 
 #[test]
-fn a_step_that_lands_its_swing_foot_early_and_skates_is_detected() {
+fn a_step_that_lands_its_foot_events_early_and_skates_is_detected() {
     let m = GaitModel::load_default().unwrap();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/skating-step.json");
     let p = StepParams::from_path(path).unwrap();
@@ -59,5 +61,5 @@ fn a_step_that_lands_its_swing_foot_early_and_skates_is_detected() {
     // measured when it was found: 0.22 m of slip; the left foot bears no weight at the
     // start (no double support), so it has no toe-off before its touchdown
     assert!(o.foot_slip_m > 0.15, "slip {} m", o.foot_slip_m);
-    assert_eq!(o.swing_foot.liftoff_s, None);
+    assert_eq!(o.foot_events.liftoff_s, None);
 }

@@ -66,7 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "cost_of_transport_j_per_kg_m": o.cost_of_transport_j_per_kg_m,
             "fell_at_s": o.fell_at_s,
             "non_foot_contact": o.non_foot_contact,
-            "swing_foot": o.swing_foot,
+            "foot_events": o.foot_events,
             "foot_slip_m": o.foot_slip_m,
         },
     });

@@ -32,9 +32,10 @@
 //!   ≈ 0.6 J/(kg·m) at η = 0.25, with P ≈ 1). It is an addition to the paper's objective,
 //!   reported separately; the CoT reported is the metabolic one alone.
 //! * Two more clean-step terms hold the step to its definition (right heel strike → left
-//!   heel strike) and keep the feet from skating: `w_t·(early/0.01 s)²` for a swing-foot
-//!   touchdown more than 10 ms before the end (a left foot with no toe-off after the
-//!   opening double support counts as a whole step early), and `w_s·((slip − 2 cm)/1 cm)²`
+//!   heel strike) and keep the feet from skating: `w_t·((early² + late²)/(0.01 s)²)` for a
+//!   swing-foot touchdown more than 10 ms before the end (a left foot with no toe-off after
+//!   the opening double support counts as a whole step early) and a right heel strike more
+//!   than 10 ms after the start, and `w_s·((slip − 2 cm)/1 cm)²`
 //!   for loaded heel/toe points sliding more than 2 cm in all. Without them the optimiser
 //!   found steps that start with the body in the air, land the swing foot 98 ms early at
 //!   3.3 m/s and let friction brake it (0.22 m of slip, 8.9 J of friction loss per step,
@@ -177,10 +178,16 @@ pub struct WalkSettings {
     /// metabolic energy (see [`WalkProblem::score`]). Default 0.25 (muscle efficiency in
     /// walking, Umberger et al. 2003).
     pub borrowed_energy_efficiency: f64,
-    /// The step ends at left heel strike, so the swing (left) foot must not touch the
-    /// ground before the end: a touchdown earlier than `T − grace` is `early` seconds
-    /// early and costs `w_t·(early/touchdown_scale_s)²`; a left foot that never leaves the
-    /// ground is `T` early. Default grace 0.01 s.
+    /// The step runs from right heel strike to left heel strike, so the swing (left) foot
+    /// must not touch the ground before the end, and the right foot must bear weight from
+    /// the start: a touchdown earlier than `T − grace` is `early` seconds early, a right
+    /// heel strike later than `grace` is `late` seconds late, and the step pays
+    /// `w_t·((early² + late²)/touchdown_scale_s²)`; a left foot that never leaves the
+    /// ground is `T` early, a right foot that never lands `T` late. Default grace 0.01 s.
+    ///
+    /// Without the heel-strike half the optimiser phase-shifted the step instead: the right
+    /// foot hung above the ground for the first 0.12 s and the left landed after the end
+    /// (measured on the first step shipped with the touchdown rule).
     ///
     /// Without it the optimiser lands the swing foot mid-swing and lets it slide: the
     /// shipped 1.2 m/s step of 2026-12 touched down 98 ms early at 3.3 m/s forward and
@@ -378,6 +385,9 @@ pub struct StepSummary {
     /// the step duration if it never left the ground).
     #[serde(default)]
     pub touchdown_before_end_s: f64,
+    /// When the right foot first bore weight, s (the step duration if it never did).
+    #[serde(default)]
+    pub heel_strike_s: f64,
     /// Foot slip, m ([`Outcome::foot_slip_m`]).
     #[serde(default)]
     pub foot_slip_m: f64,
@@ -701,12 +711,14 @@ impl WalkProblem {
         let borrowed = (-d_mech).max(0.0)
             / s.borrowed_energy_efficiency
             / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
-        let touchdown_before_end_s = match (o.swing_foot.liftoff_s, o.swing_foot.touchdown_s) {
+        let touchdown_before_end_s = match (o.foot_events.liftoff_s, o.foot_events.touchdown_s) {
             (None, _) => t,
             (Some(_), Some(td)) => (t - td).max(0.0),
             (Some(_), None) => 0.0,
         };
         let early = (touchdown_before_end_s - s.touchdown_grace_s).max(0.0);
+        let heel_strike_s = o.foot_events.heel_strike_s.unwrap_or(t);
+        let late = (heel_strike_s - s.touchdown_grace_s).max(0.0);
         let summary = StepSummary {
             step_duration_s: t,
             simulated_s: o.duration_s,
@@ -722,6 +734,7 @@ impl WalkProblem {
                 .map(|g| (g.site.clone(), g.time_s)),
             mechanical_energy_change_j: o.mechanical_energy_j[1] - o.mechanical_energy_j[0],
             touchdown_before_end_s,
+            heel_strike_s,
             foot_slip_m: o.foot_slip_m,
         };
         let fail_t = match (o.fell_at_s, o.non_foot_contact.as_ref().map(|g| g.time_s)) {
@@ -754,7 +767,7 @@ impl WalkProblem {
                             .powi(2),
                     w.cot * objective,
                     w.borrowed * borrowed,
-                    w.touchdown * (early / s.touchdown_scale_s).powi(2),
+                    w.touchdown * (early.powi(2) + late.powi(2)) / s.touchdown_scale_s.powi(2),
                     w.slip * ((o.foot_slip_m - s.slip_grace_m).max(0.0) / s.slip_scale_m).powi(2),
                 ];
                 let raw: f64 = terms.iter().sum();

@@ -183,7 +183,7 @@ fn emg_outcome(p: &WalkProblem) -> (metab_gait::StepParams, metab_gait::Outcome)
 }
 
 #[test]
-fn early_touchdown_and_foot_slip_are_charged_beyond_their_grace() {
+fn late_heel_strike_early_touchdown_and_foot_slip_are_charged_beyond_their_grace() {
     let p = problem();
     let s = WalkSettings::default();
     let (params, mut o) = emg_outcome(&p);
@@ -194,22 +194,30 @@ fn early_touchdown_and_foot_slip_are_charged_beyond_their_grace() {
     let term = |o: &metab_gait::Outcome, k: usize| p.score(&params, o).unwrap().terms.unwrap()[k];
     o.foot_slip_m = 0.0;
     // a left foot that never leaves the ground is a whole step early
-    o.swing_foot = metab_gait::SwingFoot {
+    o.foot_events = metab_gait::FootEvents {
+        heel_strike_s: Some(0.0),
         liftoff_s: None,
         touchdown_s: None,
     };
     let never = ((t - s.touchdown_grace_s) / s.touchdown_scale_s).powi(2);
     assert!((term(&o, 4) - never).abs() < 1e-9 * never);
     // touchdown inside the grace costs nothing; 30 ms early costs ((30 − 10)/10)² = 4
-    o.swing_foot = metab_gait::SwingFoot {
+    o.foot_events = metab_gait::FootEvents {
+        heel_strike_s: Some(0.004),
         liftoff_s: Some(0.1),
         touchdown_s: Some(t - 0.005),
     };
     assert_eq!(term(&o, 4), 0.0);
-    o.swing_foot.touchdown_s = Some(t - 0.03);
+    o.foot_events.touchdown_s = Some(t - 0.03);
     assert!((term(&o, 4) - 4.0).abs() < 1e-9);
-    o.swing_foot.touchdown_s = None;
+    o.foot_events.touchdown_s = None;
     assert_eq!(term(&o, 4), 0.0);
+    // a right heel strike 40 ms in is 30 ms late: 9; one that never comes is T late
+    o.foot_events.heel_strike_s = Some(0.04);
+    assert!((term(&o, 4) - 9.0).abs() < 1e-9);
+    o.foot_events.heel_strike_s = None;
+    assert!((term(&o, 4) - never).abs() < 1e-9 * never);
+    o.foot_events.heel_strike_s = Some(0.0);
     // slip: 5 cm against a 2 cm grace and a 1 cm scale costs 9
     assert_eq!(term(&o, 5), 0.0);
     o.foot_slip_m = 0.05;
