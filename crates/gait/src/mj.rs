@@ -596,6 +596,27 @@ impl PlanarBody for MjBody {
             }
         }
     }
+    fn predicted_tendon_lengths(&self, h: f64, out: &mut [f64; N_MUSCLES]) {
+        match &self.paths {
+            Some(p) => {
+                // constant moment arms: ℓ + h·ℓ̇ = Σ coef·(q + h·q̇), one sum per muscle
+                let (q, v) = (self.data.qpos(), self.data.qvel());
+                let mut w = [0.0; NQ];
+                for j in 0..NQ {
+                    w[j] = q[j] + h * v[j];
+                }
+                for i in 0..N_MUSCLES {
+                    out[i] = p.dot(i, &w);
+                }
+            }
+            None => {
+                let (l, v) = (self.data.ten_length(), self.data.ten_velocity());
+                for i in 0..N_MUSCLES {
+                    out[i] = l[self.tendon[i]] + h * v[self.tendon[i]];
+                }
+            }
+        }
+    }
     #[inline]
     fn set_muscle_force(&mut self, i: usize, force_n: f64) {
         self.force[i] = force_n;

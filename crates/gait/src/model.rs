@@ -86,6 +86,8 @@ pub struct GaitModel<P: PhysicsModel = MjPhysics> {
     muscle_mass_kg: [f64; N_MUSCLES],
     /// Σ muscle_mass_kg, kg.
     total_muscle_mass_kg: f64,
+    /// Mass × timestep of each muscle, kg·s.
+    muscle_mass_h: [f64; N_MUSCLES],
     /// The non-zero tendon coefficients of the physics' paths.
     paths: SparsePaths,
     options: GaitOptions,
@@ -233,12 +235,14 @@ impl<P: PhysicsModel> GaitModel<P> {
             .validate(total_muscle_mass_kg)
             .map_err(|e| GaitError::InvalidOptions(e.to_string()))?;
         let paths = SparsePaths::from_dense(physics.tendon_coef());
+        let muscle_mass_h = muscle_mass_kg.map(|m| m * physics.timestep());
         Ok(GaitModel {
             physics,
             muscles,
             energy,
             muscle_mass_kg,
             total_muscle_mass_kg,
+            muscle_mass_h,
             paths,
             options,
         })
@@ -264,6 +268,12 @@ impl<P: PhysicsModel> GaitModel<P> {
     /// Mass of muscle `i`, kg (UMB03 Eqs. 5–6 unless the muscle file gives it).
     pub fn muscle_mass_kg(&self, i: usize) -> f64 {
         self.muscle_mass_kg[i]
+    }
+    /// Mass of each muscle times the timestep, kg·s (what the ledger multiplies the
+    /// energy rates in W/kg by).
+    #[inline]
+    pub(crate) fn muscle_mass_h(&self) -> &[f64; N_MUSCLES] {
+        &self.muscle_mass_h
     }
     /// Sum of the 16 muscle masses, kg.
     pub fn total_muscle_mass_kg(&self) -> f64 {

@@ -86,6 +86,16 @@ pub trait PlanarBody: Send {
             velocity[i] = self.tendon_velocity(i);
         }
     }
+    /// The tendon lengths predicted for the end of a step of `h` seconds, `ℓ + h·ℓ̇` (m)
+    /// of all muscles, from [`PlanarBody::tendon_lengths_velocities`] (an engine with
+    /// constant moment arms may sum `coef·(q + h·q̇)` instead, equal to rounding).
+    fn predicted_tendon_lengths(&self, h: f64, out: &mut [f64; N_MUSCLES]) {
+        let (mut l, mut v) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
+        self.tendon_lengths_velocities(&mut l, &mut v);
+        for i in 0..N_MUSCLES {
+            out[i] = l[i] + h * v[i];
+        }
+    }
     /// Sets the pulling force of muscle `i` for the coming step2, N (≥ 0).
     fn set_muscle_force(&mut self, i: usize, force_n: f64);
     /// Applied generalised forces for the coming step2 (9), N or N·m; overwritten by the

@@ -4,9 +4,9 @@
 //! One step of `h` seconds, in this order:
 //! 1. `step1`: kinematics, bias forces; tendon lengths ℓ and velocities ℓ̇ of the muscle
 //!    paths (`Σ coef·q`, `Σ coef·q̇`, see [`crate::mj`]);
-//! 2. per muscle: LMTU⁺ = lmtu0 + ℓ + h·ℓ̇ (the musculotendon length predicted for the end
+//! 2. per muscle: LMTU⁺ = lmtu0 + (ℓ + h·ℓ̇) (the musculotendon length predicted for the end
 //!    of the step); then the implicit update of ACT and LCE of all 16 muscles in lockstep
-//!    ([`metab_muscle::step_implicit_batch`]: backward Euler, each solve started from its
+//!    ([`metab_muscle::step_implicit_lanes`]: backward Euler, each solve started from its
 //!    muscle's extrapolated CE velocity, tolerance [`crate::GaitOptions::implicit`]), and
 //!    the tendon forces F = F_SEE(LMTU⁺ − LCE⁺), which act on the skeleton with the moment
 //!    arms of the paths;
@@ -17,7 +17,7 @@
 //! 6. mechanical work of muscles, contact and passive moments over the step, with the
 //!    mid-step velocity `(q̇ + q̇⁺)/2`.
 
-use metab_muscle::{step_implicit_batch, MuscleState, StepMemo, StepOutput};
+use metab_muscle::{energy_state, step_implicit_lanes, LaneOutput, MuscleState, StepMemo};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{solve_implicit, MAX_POINTS};
@@ -338,49 +338,53 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         if run_muscles {
             // the musculotendon lengths predicted for the end of the step, then all 16
             // CE-length solves in lockstep, each started from its last CE velocities
-            let (mut ten_l, mut ten_v) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
-            self.body.tendon_lengths_velocities(&mut ten_l, &mut ten_v);
             let mut lmtu_next = [0.0; N_MUSCLES];
+            self.body.predicted_tendon_lengths(h, &mut lmtu_next);
             for i in 0..N_MUSCLES {
-                lmtu_next[i] = lmtu0[i] + ten_l[i] + h * ten_v[i];
+                lmtu_next[i] += lmtu0[i];
             }
-            let mut outs = [StepOutput::default(); N_MUSCLES];
-            step_implicit_batch(
+            let mut out = LaneOutput::default();
+            step_implicit_lanes(
                 model.muscles(),
-                &self.muscles,
+                &mut self.muscles,
                 &lmtu_next,
                 stim,
                 h,
                 &opts.implicit,
                 &mut self.memo,
-                &mut outs,
+                &mut out,
             )
             .map_err(|(i, e)| GaitError::Muscle {
                 muscle: muscle_name(i),
                 what: format!("at t = {:.4} s: {e}", self.body.time()),
             })?;
+            let mass_h = model.muscle_mass_h();
             for i in 0..N_MUSCLES {
-                let out = &outs[i];
-                self.muscles[i] = out.state;
-                let f = out.fce;
+                let f = out.fce[i];
                 self.body.set_muscle_force(i, f);
                 paths.sub_force(i, f, &mut tau_act);
-                let r = model
-                    .muscle_energy(i)
-                    .rates(&out.energy_state(model.muscle(i)));
-                let mass = model.muscle_mass_kg(i);
+                let m = &self.muscles[i];
+                let r = model.muscle_energy(i).rates(&energy_state(
+                    model.muscle(i),
+                    m,
+                    stim[i],
+                    out.vce[i],
+                    f,
+                    out.fiso[i],
+                ));
                 let led = &mut self.ledger.muscles[i];
-                led.activation_heat_j += r.activation_heat * mass * h;
-                led.maintenance_heat_j += r.maintenance_heat * mass * h;
-                led.sl_heat_j += r.sl_heat * mass * h;
-                led.ce_work_j += r.work_rate * mass * h;
-                led.total_j += r.total * mass * h;
-                rep.force_n[i] = f;
-                rep.vce[i] = out.vce;
-                rep.fiso[i] = out.fiso;
-                rep.muscle_rate_w[i] = r.total * mass;
-                whole_w += r.total * mass;
+                led.activation_heat_j += r.activation_heat * mass_h[i];
+                led.maintenance_heat_j += r.maintenance_heat * mass_h[i];
+                led.sl_heat_j += r.sl_heat * mass_h[i];
+                led.ce_work_j += r.work_rate * mass_h[i];
+                led.total_j += r.total * mass_h[i];
+                let w = r.total * model.muscle_mass_kg(i);
+                rep.muscle_rate_w[i] = w;
+                whole_w += w;
             }
+            rep.force_n = out.fce;
+            rep.vce = out.vce;
+            rep.fiso = out.fiso;
         }
         if run_muscles {
             let non_muscle_w = opts.body.non_muscle_rate_w_per_kg

@@ -553,6 +553,16 @@ fn setup_step<'p>(
     (res, b)
 }
 
+/// The error of a step whose LCE⁺ is not positive.
+#[cold]
+fn lce_not_positive(lce: f64) -> MuscleError {
+    MuscleError::OutOfRange {
+        field: "lce",
+        value: lce,
+        expected: "> 0 after the step (musculotendon length too short)",
+    }
+}
+
 /// The step's output once LCE⁺ is found.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -568,11 +578,7 @@ fn finish_step(
     iterations: u32,
 ) -> Result<StepOutput, MuscleError> {
     if lce <= 0.0 {
-        return Err(MuscleError::OutOfRange {
-            field: "lce",
-            value: lce,
-            expected: "> 0 after the step (musculotendon length too short)",
-        });
+        return Err(lce_not_positive(lce));
     }
     Ok(StepOutput {
         state: MuscleState { act, lce },
@@ -614,7 +620,9 @@ fn solve_step(
 /// [`step_implicit_memo`] for `N` muscles at once, with the same results bit for bit,
 /// written to `out`: the solves advance in lockstep (every muscle's first residual, then
 /// the second of those not yet converged, …), so that the muscles' independent arithmetic
-/// overlaps instead of each solve waiting on its own chain of divisions.
+/// overlaps instead of each solve waiting on its own chain of divisions. (A simulation
+/// calls [`step_implicit_lanes`], which updates the states in place and writes VCE, FCE
+/// and FISO to arrays.)
 ///
 /// # Errors
 /// `(i, error)` for a muscle `i` whose step fails (input checks first, then the solves;
@@ -631,6 +639,68 @@ pub fn step_implicit_batch<const N: usize>(
     memos: &mut [StepMemo; N],
     out: &mut [StepOutput; N],
 ) -> Result<(), (usize, MuscleError)> {
+    let mut next = *states;
+    let mut lanes = LaneOutput::<N>::default();
+    step_implicit_lanes(
+        params, &mut next, lmtu_next, stim, dt, opts, memos, &mut lanes,
+    )?;
+    for i in 0..N {
+        out[i] = StepOutput {
+            state: next[i],
+            vce: lanes.vce[i],
+            fce: lanes.fce[i],
+            fiso: lanes.fiso[i],
+            stim: stim[i],
+            dt,
+            iterations: lanes.iterations[i],
+        };
+    }
+    Ok(())
+}
+
+/// What [`step_implicit_lanes`] reports per muscle besides the new state, as arrays (the
+/// fields of [`StepOutput`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneOutput<const N: usize> {
+    /// CE velocity over the step, m/s (negative while shortening).
+    pub vce: [f64; N],
+    /// CE force = SEE force at the end of the step, N.
+    pub fce: [f64; N],
+    /// FISO at LCE⁺.
+    pub fiso: [f64; N],
+    /// Solver iterations used.
+    pub iterations: [u32; N],
+}
+
+impl<const N: usize> Default for LaneOutput<N> {
+    fn default() -> Self {
+        LaneOutput {
+            vce: [0.0; N],
+            fce: [0.0; N],
+            fiso: [0.0; N],
+            iterations: [0; N],
+        }
+    }
+}
+
+/// [`step_implicit_batch`] for a simulation: `states` (ACT, LCE of the `N` muscles) are
+/// advanced in place and VCE, FCE, FISO and the iteration counts written to `out`, with
+/// the same bits as [`step_implicit_memo`] muscle by muscle.
+///
+/// # Errors
+/// As [`step_implicit_batch`]; on error `states` and the memos' velocities are unchanged
+/// and `out` is unspecified.
+#[allow(clippy::too_many_arguments)]
+pub fn step_implicit_lanes<const N: usize>(
+    params: &[MuscleParams; N],
+    states: &mut [MuscleState; N],
+    lmtu_next: &[f64; N],
+    stim: &[f64; N],
+    dt: f64,
+    opts: &ImplicitOptions,
+    memos: &mut [StepMemo; N],
+    out: &mut LaneOutput<N>,
+) -> Result<(), (usize, MuscleError)> {
     if N == 0 {
         return Ok(());
     }
@@ -640,38 +710,42 @@ pub fn step_implicit_batch<const N: usize>(
         }
     }
     let inv_dt = 1.0 / dt;
+    // per muscle: ACT⁺, ACT⁺·FMAX, AREL·AFACTOR(ACT⁺) and the bracket of the solve
     let mut act = [0.0; N];
+    let mut scale = [0.0; N];
+    let mut a_base = [0.0; N];
     // (placeholders, each overwritten below before it is used)
-    let placeholder = (
-        Residual {
-            p: &params[0],
-            lce0: 0.0,
-            inv_h: 0.0,
-            lmtu_next: 0.0,
-            scale: 0.0,
-            a_base: 0.0,
-        },
-        Bracketed::new(0.0, 0.0, 0.0, 0.0),
-    );
-    let mut solves = [placeholder; N];
+    let mut solves = [Bracketed::new(0.0, 0.0, 0.0, 0.0); N];
     for i in 0..N {
         let p = &params[i];
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
         act[i] = u + (states[i].act - u) * decay;
         let guess = memos[i].lce_guess(states[i].lce, dt);
-        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
+        let (res, b) = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
+        scale[i] = res.scale;
+        a_base[i] = res.a_base;
+        solves[i] = b;
     }
+    let residual = |i: usize| Residual {
+        p: &params[i],
+        lce0: states[i].lce,
+        inv_h: params[i].inv_lce_opt() * inv_dt,
+        lmtu_next: lmtu_next[i],
+        scale: scale[i],
+        a_base: a_base[i],
+    };
     // per muscle: the iteration that found the root (0: none yet); the first iteration
     // evaluates every muscle, the later ones those still running (ascending)
-    let mut found = [0u32; N];
     let mut lce = [0.0; N];
+    let found = &mut out.iterations;
     let mut running = [0usize; N];
     let mut n_running = 0;
     if opts.max_iter >= 1 {
         for i in 0..N {
-            let (res, b) = &mut solves[i];
-            let (r, dr) = res.eval(b.x);
+            let b = &mut solves[i];
+            let (r, dr) = residual(i).eval(b.x);
+            found[i] = 0;
             match b.update(r, dr) {
                 Next::Root(x) => {
                     lce[i] = x;
@@ -684,6 +758,8 @@ pub fn step_implicit_batch<const N: usize>(
                 Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
         }
+    } else {
+        *found = [0; N];
     }
     for it in 2..=opts.max_iter {
         if n_running == 0 {
@@ -692,8 +768,8 @@ pub fn step_implicit_batch<const N: usize>(
         let mut kept = 0;
         for k in 0..n_running {
             let i = running[k];
-            let (res, b) = &mut solves[i];
-            let (r, dr) = res.eval(b.x);
+            let b = &mut solves[i];
+            let (r, dr) = residual(i).eval(b.x);
             match b.update(r, dr) {
                 Next::Root(x) => {
                     lce[i] = x;
@@ -708,25 +784,34 @@ pub fn step_implicit_batch<const N: usize>(
         }
         n_running = kept;
     }
+    // (the smallest LCE⁺ decides whether any is ≤ 0; an unconverged muscle's is 0)
+    let mut min_lce = f64::INFINITY;
     for i in 0..N {
-        if found[i] == 0 {
-            return Err((i, solves[i].1.not_converged(opts.max_iter)));
-        }
-        out[i] = finish_step(
-            &params[i],
-            &states[i],
-            act[i],
-            lmtu_next[i],
-            stim[i],
-            dt,
-            inv_dt,
-            lce[i],
-            found[i],
-        )
-        .map_err(|e| (i, e))?;
+        min_lce = if lce[i] < min_lce { lce[i] } else { min_lce };
+    }
+    if n_running > 0 || min_lce <= 0.0 {
+        let i = (0..N)
+            .find(|&i| found[i] == 0 || lce[i] <= 0.0)
+            .unwrap_or(0);
+        return Err((
+            i,
+            if found[i] == 0 {
+                solves[i].not_converged(opts.max_iter)
+            } else {
+                lce_not_positive(lce[i])
+            },
+        ));
     }
     for i in 0..N {
-        memos[i].push(out[i].vce);
+        let p = &params[i];
+        out.vce[i] = (lce[i] - states[i].lce) * inv_dt;
+        out.fce[i] = see_force(p.k_see(), p.lslack(), lmtu_next[i] - lce[i]);
+        out.fiso[i] = p.fiso_at(lce[i]).0;
+        states[i] = MuscleState {
+            act: act[i],
+            lce: lce[i],
+        };
+        memos[i].push(out.vce[i]);
     }
     Ok(())
 }

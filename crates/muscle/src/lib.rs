@@ -65,8 +65,8 @@ pub use energy::energy_state;
 pub use error::MuscleError;
 pub use force_velocity::ForceVelocity;
 pub use implicit::{
-    step_implicit, step_implicit_batch, step_implicit_from_guess, step_implicit_memo,
-    ImplicitOptions, StepMemo, StepOutput,
+    step_implicit, step_implicit_batch, step_implicit_from_guess, step_implicit_lanes,
+    step_implicit_memo, ImplicitOptions, LaneOutput, StepMemo, StepOutput,
 };
 pub use params::{
     MuscleParams, MuscleSpec, TableITimeConstants, TimeConstantRule, DEFAULT_ACT_MIN,
