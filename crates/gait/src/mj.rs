@@ -600,14 +600,12 @@ impl PlanarBody for MjBody {
         match &self.paths {
             Some(p) => {
                 // constant moment arms: ℓ + h·ℓ̇ = Σ coef·(q + h·q̇), one sum per muscle
-                let (q, v) = (self.data.qpos(), self.data.qvel());
+                let (q, v) = (&self.data.qpos()[..NQ], &self.data.qvel()[..NQ]);
                 let mut w = [0.0; NQ];
                 for j in 0..NQ {
                     w[j] = q[j] + h * v[j];
                 }
-                for i in 0..N_MUSCLES {
-                    out[i] = p.dot(i, &w);
-                }
+                p.dot_all(&w, out);
             }
             None => {
                 let (l, v) = (self.data.ten_length(), self.data.ten_velocity());

@@ -11,6 +11,9 @@ pub(crate) struct SparsePaths {
     n: [usize; N_MUSCLES],
     dof: [[usize; NQ]; N_MUSCLES],
     coef: [[f64; NQ]; N_MUSCLES],
+    /// The dense coefficients by coordinate, `by_dof[j][i] = coef_ij` (for sums over all
+    /// muscles at once, which vectorise).
+    by_dof: [[f64; N_MUSCLES]; NQ],
 }
 
 impl SparsePaths {
@@ -20,6 +23,7 @@ impl SparsePaths {
             n: [0; N_MUSCLES],
             dof: [[0; NQ]; N_MUSCLES],
             coef: [[0.0; NQ]; N_MUSCLES],
+            by_dof: [[0.0; N_MUSCLES]; NQ],
         };
         for i in 0..N_MUSCLES {
             for j in 0..NQ {
@@ -28,6 +32,7 @@ impl SparsePaths {
                     p.coef[i][p.n[i]] = coef[i][j];
                     p.n[i] += 1;
                 }
+                p.by_dof[j][i] = coef[i][j];
             }
         }
         p
@@ -41,6 +46,20 @@ impl SparsePaths {
             s += self.coef[i][k] * x[self.dof[i][k]];
         }
         s
+    }
+
+    /// `out_i = Σ_j coef_ij·x_j` for every muscle, by coordinate over the dense
+    /// coefficients: for finite `x` the same bits as [`SparsePaths::dot`] (the same
+    /// terms in the same order; a zero coefficient adds ±0, which leaves a sum unchanged).
+    #[inline(always)]
+    pub(crate) fn dot_all(&self, x: &[f64; NQ], out: &mut [f64; N_MUSCLES]) {
+        *out = [0.0; N_MUSCLES];
+        for j in 0..NQ {
+            let c = &self.by_dof[j];
+            for i in 0..N_MUSCLES {
+                out[i] += c[i] * x[j];
+            }
+        }
     }
 
     /// `Σ_j coef_ij·(x1_j − x0_j)`.
