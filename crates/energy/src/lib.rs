@@ -56,6 +56,7 @@ pub mod bhargava04;
 mod body;
 mod error;
 pub mod heat;
+mod lanes;
 mod options;
 mod params;
 mod pow;
@@ -68,6 +69,7 @@ mod umberger;
 
 pub use body::{WholeBody, NON_MUSCLE_RATE_W_PER_KG};
 pub use error::EnergyError;
+pub use lanes::{EnergyLanes, LaneRates, LaneStates};
 pub use options::{
     Bhargava04Shortening, EnergyModel, EnergyOptions, HeatFloor, SlowTwitchCap, Smoothing,
 };

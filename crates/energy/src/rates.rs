@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::heat;
-use crate::options::{Bhargava04Shortening, EnergyModel, EnergyOptions, HeatFloor};
+use crate::options::{Bhargava04Shortening, EnergyModel, EnergyOptions, HeatFloor, SlowTwitchCap};
 use crate::params::EnergyParams;
 use crate::smooth::{Exact, Smooth, Switches};
 use crate::state::MuscleState;
@@ -46,8 +46,8 @@ impl EnergyRates {
 #[inline]
 pub(crate) fn top_up(act: f64, maint: f64, target_am: f64) -> (f64, f64) {
     let am = act + maint;
+    let k = target_am / am;
     if am > 0.0 {
-        let k = target_am / am;
         (act * k, maint * k)
     } else {
         (
@@ -233,58 +233,119 @@ impl MuscleEnergy {
     /// exact: the default path.
     #[inline]
     fn rates_umb03(&self, state: &MuscleState) -> EnergyRates {
-        let s = self.s;
-        let length_factor = if state.beyond_optimum() {
-            state.fiso
-        } else {
-            1.0
-        };
-
         let a = heat::activation_scaling(state.stim, state.act);
-        let (mut activation_heat, mut maintenance_heat) =
-            heat::activation_maintenance_heat(self.h_am, heat::a_am(a), length_factor, s);
+        umb03_exact(
+            &self.umb03_constants(),
+            state,
+            a,
+            heat::a_am(a),
+            self.cap,
+            self.floor,
+        )
+    }
 
-        let v_rel = state.v_rel();
-        let sl_heat = if v_rel <= 0.0 {
-            let full = heat::shortening_heat_full(
-                v_rel,
-                self.ft,
-                self.alpha_s_st,
-                self.alpha_s_ft,
-                self.vmax_st,
-                self.cap,
-            );
-            full * length_factor * heat::a_s(a) * s
-        } else {
-            heat::lengthening_heat_full(v_rel, self.alpha_l) * length_factor * a * s
-        };
+    /// Whether [`MuscleEnergy::rates`] takes the dedicated exact UMB03 path, and with
+    /// which slow-twitch cap and floor reading.
+    #[inline]
+    pub(crate) fn umb03_exact_options(&self) -> Option<(SlowTwitchCap, HeatFloor)> {
+        self.umb03_exact.then_some((self.cap, self.floor))
+    }
 
-        let floor = self.floor_w_per_kg;
-        match self.floor {
-            HeatFloor::TotalHeatAfterS => {
-                let heat_rate = activation_heat + maintenance_heat + sl_heat;
-                if heat_rate < floor {
-                    (activation_heat, maintenance_heat) =
-                        top_up(activation_heat, maintenance_heat, floor - sl_heat);
-                }
-            }
-            HeatFloor::ActivationMaintenanceBeforeS => {
-                if activation_heat + maintenance_heat < floor * s {
-                    (activation_heat, maintenance_heat) =
-                        top_up(activation_heat, maintenance_heat, floor * s);
-                }
-            }
-            HeatFloor::None => {}
+    /// The constants [`umb03_exact`] reads.
+    #[inline(always)]
+    pub(crate) fn umb03_constants(&self) -> Umb03Constants {
+        Umb03Constants {
+            ft: self.ft,
+            h_am: self.h_am,
+            s: self.s,
+            alpha_s_st: self.alpha_s_st,
+            alpha_s_ft: self.alpha_s_ft,
+            alpha_l: self.alpha_l,
+            vmax_st: self.vmax_st,
+            floor_w_per_kg: self.floor_w_per_kg,
+            inv_mass: self.inv_mass,
         }
+    }
+}
 
-        let work_rate = heat::work_rate(state.fce, state.vce, 1.0) * self.inv_mass;
-        EnergyRates {
-            activation_heat,
-            maintenance_heat,
-            sl_heat,
-            work_rate,
-            total: activation_heat + maintenance_heat + sl_heat + work_rate,
+/// The per-muscle constants of the exact UMB03 rates ([`MuscleEnergy`]'s fields of the
+/// same names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Umb03Constants {
+    pub ft: f64,
+    pub h_am: f64,
+    pub s: f64,
+    pub alpha_s_st: f64,
+    pub alpha_s_ft: f64,
+    pub alpha_l: f64,
+    pub vmax_st: f64,
+    pub floor_w_per_kg: f64,
+    pub inv_mass: f64,
+}
+
+/// The exact UMB03 breakdown of one muscle state (Eq. 18 with Eqs. 7, 11, 13–17) given
+/// its activation scaling `a` (Eq. 15) and `a_am = A_AM(a)` (Eq. 16), with the muscle's
+/// constants `c`, slow-twitch cap and floor reading (a batch of muscles that share the
+/// last two hoists them out of its loop, see [`crate::EnergyLanes`]). Written with
+/// value selects rather than branches, so that a loop over muscles can run lanes in
+/// parallel.
+#[inline(always)]
+pub(crate) fn umb03_exact(
+    c: &Umb03Constants,
+    state: &MuscleState,
+    a: f64,
+    a_am: f64,
+    cap: SlowTwitchCap,
+    floor_kind: HeatFloor,
+) -> EnergyRates {
+    let s = c.s;
+    let length_factor = if state.beyond_optimum() {
+        state.fiso
+    } else {
+        1.0
+    };
+
+    let (activation_heat, maintenance_heat) =
+        heat::activation_maintenance_heat(c.h_am, a_am, length_factor, s);
+
+    let v_rel = state.v_rel();
+    let shortening =
+        heat::shortening_heat_full(v_rel, c.ft, c.alpha_s_st, c.alpha_s_ft, c.vmax_st, cap)
+            * length_factor
+            * heat::a_s(a)
+            * s;
+    let lengthening = heat::lengthening_heat_full(v_rel, c.alpha_l) * length_factor * a * s;
+    let sl_heat = if v_rel <= 0.0 {
+        shortening
+    } else {
+        lengthening
+    };
+
+    let floor = c.floor_w_per_kg;
+    let (below, target_am) = match floor_kind {
+        HeatFloor::TotalHeatAfterS => (
+            activation_heat + maintenance_heat + sl_heat < floor,
+            floor - sl_heat,
+        ),
+        HeatFloor::ActivationMaintenanceBeforeS => {
+            (activation_heat + maintenance_heat < floor * s, floor * s)
         }
+        HeatFloor::None => (false, 0.0),
+    };
+    let (topped_a, topped_m) = top_up(activation_heat, maintenance_heat, target_am);
+    let (activation_heat, maintenance_heat) = if below {
+        (topped_a, topped_m)
+    } else {
+        (activation_heat, maintenance_heat)
+    };
+
+    let work_rate = heat::work_rate(state.fce, state.vce, 1.0) * c.inv_mass;
+    EnergyRates {
+        activation_heat,
+        maintenance_heat,
+        sl_heat,
+        work_rate,
+        total: activation_heat + maintenance_heat + sl_heat + work_rate,
     }
 }
 

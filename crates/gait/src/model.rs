@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use metab_energy::{EnergyOptions, MuscleEnergy, WholeBody};
+use metab_energy::{EnergyLanes, EnergyOptions, MuscleEnergy, WholeBody};
 use metab_muscle::{ImplicitOptions, MuscleParams, MuscleSet};
 use serde::{Deserialize, Serialize};
 
@@ -82,12 +82,14 @@ impl Default for GaitOptions {
 pub struct GaitModel<P: PhysicsModel = MjPhysics> {
     physics: P,
     muscles: [MuscleParams; N_MUSCLES],
-    energy: [MuscleEnergy; N_MUSCLES],
+    energy: EnergyLanes<N_MUSCLES>,
     muscle_mass_kg: [f64; N_MUSCLES],
     /// Σ muscle_mass_kg, kg.
     total_muscle_mass_kg: f64,
     /// Mass × timestep of each muscle, kg·s.
     muscle_mass_h: [f64; N_MUSCLES],
+    /// LCEOPT of each muscle, m.
+    muscle_lce_opt: [f64; N_MUSCLES],
     /// The non-zero tendon coefficients of the physics' paths.
     paths: SparsePaths,
     options: GaitOptions,
@@ -228,6 +230,7 @@ impl<P: PhysicsModel> GaitModel<P> {
             energy.push(e);
         }
         let energy: [MuscleEnergy; N_MUSCLES] = energy.try_into().expect("16 muscles");
+        let energy = EnergyLanes::new(energy);
         let total_muscle_mass_kg: f64 = muscle_mass_kg.iter().sum();
         options.body.body_mass_kg = physics.inertia().total_mass();
         options
@@ -243,6 +246,7 @@ impl<P: PhysicsModel> GaitModel<P> {
             muscle_mass_kg,
             total_muscle_mass_kg,
             muscle_mass_h,
+            muscle_lce_opt: muscles.map(|p| p.lce_opt()),
             paths,
             options,
         })
@@ -263,7 +267,12 @@ impl<P: PhysicsModel> GaitModel<P> {
     }
     /// Compiled energy model of muscle `i`.
     pub fn muscle_energy(&self, i: usize) -> &MuscleEnergy {
-        &self.energy[i]
+        self.energy.model(i)
+    }
+    /// Compiled energy models of the 16 muscles, evaluated together.
+    #[inline]
+    pub(crate) fn muscle_energies(&self) -> &EnergyLanes<N_MUSCLES> {
+        &self.energy
     }
     /// Mass of muscle `i`, kg (UMB03 Eqs. 5–6 unless the muscle file gives it).
     pub fn muscle_mass_kg(&self, i: usize) -> f64 {
@@ -274,6 +283,16 @@ impl<P: PhysicsModel> GaitModel<P> {
     #[inline]
     pub(crate) fn muscle_mass_h(&self) -> &[f64; N_MUSCLES] {
         &self.muscle_mass_h
+    }
+    /// Masses of the 16 muscles, kg.
+    #[inline]
+    pub(crate) fn muscle_masses_kg(&self) -> &[f64; N_MUSCLES] {
+        &self.muscle_mass_kg
+    }
+    /// LCEOPT of the 16 muscles, m.
+    #[inline]
+    pub(crate) fn muscle_lce_opt(&self) -> &[f64; N_MUSCLES] {
+        &self.muscle_lce_opt
     }
     /// Sum of the 16 muscle masses, kg.
     pub fn total_muscle_mass_kg(&self) -> f64 {

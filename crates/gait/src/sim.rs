@@ -17,7 +17,8 @@
 //! 6. mechanical work of muscles, contact and passive moments over the step, with the
 //!    mid-step velocity `(q̇ + q̇⁺)/2`.
 
-use metab_muscle::{energy_state, step_implicit_lanes, LaneOutput, MuscleState, StepMemo};
+use metab_energy::{LaneRates, LaneStates};
+use metab_muscle::{step_implicit_lanes, LaneOutput, MuscleState, StepMemo};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{solve_implicit, MAX_POINTS};
@@ -358,27 +359,33 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 muscle: muscle_name(i),
                 what: format!("at t = {:.4} s: {e}", self.body.time()),
             })?;
-            let mass_h = model.muscle_mass_h();
+            let mut es = LaneStates {
+                stim: *stim,
+                act: [0.0; N_MUSCLES],
+                lce: [0.0; N_MUSCLES],
+                lce_opt: *model.muscle_lce_opt(),
+                vce: out.vce,
+                fce: out.fce,
+                fiso: out.fiso,
+            };
             for i in 0..N_MUSCLES {
                 let f = out.fce[i];
                 self.body.set_muscle_force(i, f);
                 paths.sub_force(i, f, &mut tau_act);
-                let m = &self.muscles[i];
-                let r = model.muscle_energy(i).rates(&energy_state(
-                    model.muscle(i),
-                    m,
-                    stim[i],
-                    out.vce[i],
-                    f,
-                    out.fiso[i],
-                ));
+                es.act[i] = self.muscles[i].act;
+                es.lce[i] = self.muscles[i].lce;
+            }
+            let mut r = LaneRates::default();
+            model.muscle_energies().rates(&es, &mut r);
+            let (mass, mass_h) = (model.muscle_masses_kg(), model.muscle_mass_h());
+            for i in 0..N_MUSCLES {
                 let led = &mut self.ledger.muscles[i];
-                led.activation_heat_j += r.activation_heat * mass_h[i];
-                led.maintenance_heat_j += r.maintenance_heat * mass_h[i];
-                led.sl_heat_j += r.sl_heat * mass_h[i];
-                led.ce_work_j += r.work_rate * mass_h[i];
-                led.total_j += r.total * mass_h[i];
-                let w = r.total * model.muscle_mass_kg(i);
+                led.activation_heat_j += r.activation_heat[i] * mass_h[i];
+                led.maintenance_heat_j += r.maintenance_heat[i] * mass_h[i];
+                led.sl_heat_j += r.sl_heat[i] * mass_h[i];
+                led.ce_work_j += r.work_rate[i] * mass_h[i];
+                led.total_j += r.total[i] * mass_h[i];
+                let w = r.total[i] * mass[i];
                 rep.muscle_rate_w[i] = w;
                 whole_w += w;
             }

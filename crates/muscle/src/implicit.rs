@@ -786,8 +786,8 @@ pub fn step_implicit_lanes<const N: usize>(
     }
     // (the smallest LCE⁺ decides whether any is ≤ 0; an unconverged muscle's is 0)
     let mut min_lce = f64::INFINITY;
-    for i in 0..N {
-        min_lce = if lce[i] < min_lce { lce[i] } else { min_lce };
+    for &l in &lce {
+        min_lce = if l < min_lce { l } else { min_lce };
     }
     if n_running > 0 || min_lce <= 0.0 {
         let i = (0..N)
