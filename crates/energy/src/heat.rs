@@ -51,6 +51,12 @@ pub fn a_am(a: f64) -> f64 {
     crate::pow::pow_0_6(a)
 }
 
+/// [`a_am`] of `N` activation scalings at once (UMB03 Eq. 16), the same bits each.
+#[inline]
+pub fn a_am_lanes<const N: usize>(a: &[f64; N], out: &mut [f64; N]) {
+    crate::pow::pow_0_6_lanes(a, out)
+}
+
 /// Shortening-heat scaling `A_S = A^2` (UMB03 Eq. 17).
 #[inline]
 pub fn a_s(a: f64) -> f64 {

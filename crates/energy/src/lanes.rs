@@ -175,8 +175,8 @@ impl<const N: usize> EnergyLanes<N> {
         let mut a_am = [0.0; N];
         for i in 0..N {
             a[i] = heat::activation_scaling(states.stim[i], states.act[i]);
-            a_am[i] = heat::a_am(a[i]);
         }
+        heat::a_am_lanes(&a, &mut a_am);
         // the rest, with the options as constants in each loop (so that it has no
         // branches and runs the muscles in parallel lanes)
         match (cap, floor) {

@@ -25,16 +25,53 @@ pub(crate) fn pow_0_6(x: f64) -> f64 {
         return x.powf(0.6);
     }
     let k = ((bits >> 46) & 63) as usize;
+    series(bits, INV[k], POW[k] * EXP2[i as usize])
+}
+
+/// [`pow_0_6`] of `N` values, the same bits each: the table look-ups of every value first,
+/// then the series of all in one loop without branches (which vectorises), then `powf`
+/// for any value outside the tables' range.
+#[inline]
+pub(crate) fn pow_0_6_lanes<const N: usize>(x: &[f64; N], out: &mut [f64; N]) {
+    let (mut inv, mut p) = ([0.0; N], [0.0; N]);
+    let mut in_range = true;
+    for j in 0..N {
+        let bits = x[j].to_bits();
+        let i = 1023u64.wrapping_sub(bits >> 52);
+        in_range &= i < 16;
+        let i = if i < 16 { i as usize } else { 0 };
+        let k = ((bits >> 46) & 63) as usize;
+        inv[j] = INV[k];
+        p[j] = POW[k] * EXP2[i];
+    }
+    for j in 0..N {
+        out[j] = series(x[j].to_bits(), inv[j], p[j]);
+    }
+    if !in_range {
+        for j in 0..N {
+            if 1023u64.wrapping_sub(x[j].to_bits() >> 52) >= 16 {
+                out[j] = x[j].powf(0.6);
+            }
+        }
+    }
+}
+
+/// The series part of [`pow_0_6`] for `x` with bits `bits`, given from the tables
+/// `1/(1 + k/64)` and `p = (1 + k/64)^0.6·2^(−0.6·i)`.
+#[inline(always)]
+fn series(bits: u64, inv: f64, p: f64) -> f64 {
+    // the mantissa m in [1, 2) and 1 + k/64, its leading six bits (equal to
+    // `1.0 + k as f64 / 64.0`, both exact)
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let base = f64::from_bits((bits & 0x000f_c000_0000_0000) | 0x3ff0_0000_0000_0000);
     // exact: m and 1 + k/64 share their exponent and leading bits
-    let t = (m - (1.0 + k as f64 * (1.0 / 64.0))) * INV[k];
+    let t = (m - base) * inv;
     let c = &SERIES;
     // (1 + t)^0.6 − 1, kept apart from the 1 so that its rounding is relative to itself
     let series_m1 = t
         * (c[1]
             + t * (c[2]
                 + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * (c[7] + t * c[8])))))));
-    let p = POW[k] * EXP2[i as usize];
     p + p * series_m1
 }
 
@@ -238,5 +275,40 @@ mod tests {
         }
         assert!(pow_0_6(-0.5).is_nan() && pow_0_6(f64::NAN).is_nan());
         assert_eq!(pow_0_6(f64::INFINITY), f64::INFINITY);
+    }
+
+    /// The lanes give `pow_0_6` of each value bit for bit, in and out of the tables' range.
+    #[test]
+    fn lanes_equal_pow_0_6() {
+        let x = [
+            0.01,
+            0.5,
+            1.0,
+            0.999,
+            2f64.powi(-15),
+            0.0,
+            3.0,
+            0.73,
+            1e-6,
+            0.25,
+            1.5,
+            0.0421,
+            f64::NAN,
+            0.9,
+            0.11,
+            0.6,
+        ];
+        let mut out = [0.0; 16];
+        pow_0_6_lanes(&x, &mut out);
+        for i in 0..16 {
+            assert_eq!(out[i].to_bits(), pow_0_6(x[i]).to_bits(), "{}", x[i]);
+        }
+        let n = 4096;
+        for j in 0..n / 8 {
+            let y: [f64; 8] = std::array::from_fn(|i| 1e-4 + (8 * j + i) as f64 / n as f64);
+            let mut out = [0.0; 8];
+            pow_0_6_lanes(&y, &mut out);
+            assert_eq!(out.map(f64::to_bits), y.map(|v| pow_0_6(v).to_bits()));
+        }
     }
 }

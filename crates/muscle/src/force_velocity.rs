@@ -60,15 +60,54 @@ pub fn afactor(act: f64) -> f64 {
         return act.powf(-AFACTOR_EXPONENT);
     }
     let k = ((bits >> 46) & 63) as usize;
+    afactor_series(bits, AF_INV[k], AF_POW[k], AF_EXP2[i as usize])
+}
+
+/// [`afactor`] of `N` activations, the same bits each: the table look-ups of every value
+/// first, then the series of all in one loop without branches (which vectorises), then
+/// `powf` for any value outside the tables' range.
+#[inline]
+pub fn afactor_lanes<const N: usize>(act: &[f64; N], out: &mut [f64; N]) {
+    let (mut inv, mut pow_k, mut exp2_i) = ([0.0; N], [0.0; N], [0.0; N]);
+    let mut in_range = true;
+    for j in 0..N {
+        let bits = act[j].to_bits();
+        let i = 1023u64.wrapping_sub(bits >> 52);
+        in_range &= i < 16;
+        let i = if i < 16 { i as usize } else { 0 };
+        let k = ((bits >> 46) & 63) as usize;
+        inv[j] = AF_INV[k];
+        pow_k[j] = AF_POW[k];
+        exp2_i[j] = AF_EXP2[i];
+    }
+    for j in 0..N {
+        out[j] = afactor_series(act[j].to_bits(), inv[j], pow_k[j], exp2_i[j]);
+    }
+    if !in_range {
+        for j in 0..N {
+            if 1023u64.wrapping_sub(act[j].to_bits() >> 52) >= 16 {
+                out[j] = act[j].powf(-AFACTOR_EXPONENT);
+            }
+        }
+    }
+}
+
+/// The series part of [`afactor`] for an activation with bits `bits`, given from the
+/// tables `1/(1 + k/64)`, `(1 + k/64)^−0.3` and `2^(0.3·i)`.
+#[inline(always)]
+fn afactor_series(bits: u64, inv: f64, pow_k: f64, exp2_i: f64) -> f64 {
+    // the mantissa m in [1, 2) and 1 + k/64, its leading six bits (equal to
+    // `1.0 + k as f64 / 64.0`, both exact)
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let base = f64::from_bits((bits & 0x000f_c000_0000_0000) | 0x3ff0_0000_0000_0000);
     // exact: m and 1 + k/64 share their exponent and leading bits
-    let t = (m - (1.0 + k as f64 * (1.0 / 64.0))) * AF_INV[k];
+    let t = (m - base) * inv;
     let c = &AF_SERIES;
     let series = 1.0
         + t * (c[1]
             + t * (c[2]
                 + t * (c[3] + t * (c[4] + t * (c[5] + t * (c[6] + t * (c[7] + t * c[8])))))));
-    AF_POW[k] * series * AF_EXP2[i as usize]
+    pow_k * series * exp2_i
 }
 
 // Tables of `afactor` (generated with 50-digit decimal arithmetic, rounded to nearest).
@@ -551,6 +590,39 @@ mod tests {
             assert_eq!(afactor(x).to_bits(), x.powf(-0.3).to_bits(), "{x}");
         }
         assert!(afactor(0.0).is_infinite() && afactor(-0.5).is_nan() && afactor(f64::NAN).is_nan());
+    }
+
+    /// The lanes give `afactor` of each value bit for bit, in and out of the tables' range.
+    #[test]
+    fn afactor_lanes_equal_afactor() {
+        let x = [
+            0.01,
+            0.5,
+            1.0,
+            0.999,
+            2f64.powi(-15),
+            0.0,
+            3.0,
+            0.73,
+            1e-6,
+            0.25,
+            1.5,
+            0.0421,
+            f64::NAN,
+            0.9,
+            0.11,
+            0.6,
+        ];
+        let mut out = [0.0; 16];
+        afactor_lanes(&x, &mut out);
+        assert_eq!(out.map(f64::to_bits), x.map(|v| afactor(v).to_bits()));
+        let n = 4096;
+        for j in 0..n / 8 {
+            let y: [f64; 8] = std::array::from_fn(|i| 1e-4 + (8 * j + i) as f64 / n as f64);
+            let mut out = [0.0; 8];
+            afactor_lanes(&y, &mut out);
+            assert_eq!(out.map(f64::to_bits), y.map(|v| afactor(v).to_bits()));
+        }
     }
 
     /// The implicit update's Jacobian uses `partials`: check ∂f/∂v and the total ∂f/∂FISO

@@ -32,9 +32,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::{activation_step_exact, effective_stim};
 use crate::error::{finite, MuscleError};
-use crate::force_velocity::afactor;
 #[cfg(doc)]
 use crate::force_velocity::ForceVelocity;
+use crate::force_velocity::{afactor, afactor_lanes};
 use crate::params::MuscleParams;
 use crate::see::{see_force, see_force_slope};
 use crate::state::{check_inputs, MuscleState};
@@ -511,7 +511,7 @@ impl Residual<'_> {
 /// The residual and the bracket of one step's CE-length solve, given ACT⁺ (inputs
 /// checked): at twice the largest unloaded speed (or more) the continued hyperbola gives
 /// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is slack and the CE
-/// is not shortening, so r > 0.
+/// is not shortening, so r > 0. `af` is AFACTOR(ACT⁺).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn setup_step<'p>(
@@ -523,13 +523,13 @@ fn setup_step<'p>(
     inv_dt: f64,
     opts: &ImplicitOptions,
     lce_guess: f64,
+    af: f64,
 ) -> (Residual<'p>, Bracketed) {
     let lce_guess = if lce_guess.is_finite() {
         lce_guess
     } else {
         state.lce
     };
-    let af = afactor(act);
     let lce0 = state.lce;
     let h = dt * p.lce_opt();
     let res = Residual {
@@ -605,7 +605,17 @@ fn solve_step(
     lce_guess: f64,
 ) -> Result<StepOutput, MuscleError> {
     let inv_dt = 1.0 / dt;
-    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, inv_dt, opts, lce_guess);
+    let (res, mut b) = setup_step(
+        p,
+        state,
+        act,
+        lmtu_next,
+        dt,
+        inv_dt,
+        opts,
+        lce_guess,
+        afactor(act),
+    );
     for it in 1..=opts.max_iter {
         let (r, dr) = res.eval(b.x);
         match b.update(r, dr) {
@@ -721,8 +731,23 @@ pub fn step_implicit_lanes<const N: usize>(
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
         act[i] = u + (states[i].act - u) * decay;
+    }
+    let mut af = [0.0; N];
+    afactor_lanes(&act, &mut af);
+    for i in 0..N {
+        let p = &params[i];
         let guess = memos[i].lce_guess(states[i].lce, dt);
-        let (res, b) = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
+        let (res, b) = setup_step(
+            p,
+            &states[i],
+            act[i],
+            lmtu_next[i],
+            dt,
+            inv_dt,
+            opts,
+            guess,
+            af[i],
+        );
         scale[i] = res.scale;
         a_base[i] = res.a_base;
         solves[i] = b;
