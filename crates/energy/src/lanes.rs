@@ -173,8 +173,8 @@ impl<const N: usize> EnergyLanes<N> {
         // UMB03 Eqs. 15–16 first (A^0.6 goes through tables), then the rest
         let mut a = [0.0; N];
         let mut a_am = [0.0; N];
-        for i in 0..N {
-            a[i] = heat::activation_scaling(states.stim[i], states.act[i]);
+        for (i, a) in a.iter_mut().enumerate() {
+            *a = heat::activation_scaling(states.stim[i], states.act[i]);
         }
         heat::a_am_lanes(&a, &mut a_am);
         // the rest, with the options as constants in each loop (so that it has no
