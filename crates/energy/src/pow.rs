@@ -34,12 +34,14 @@ pub(crate) fn pow_0_6(x: f64) -> f64 {
 #[inline]
 pub(crate) fn pow_0_6_lanes<const N: usize>(x: &[f64; N], out: &mut [f64; N]) {
     let (mut inv, mut p) = ([0.0; N], [0.0; N]);
-    let mut in_range = true;
+    // (every i < 16 exactly when their bitwise or is: an i ≥ 16 has a bit ≥ 16 set)
+    let mut i_or = 0u64;
     for j in 0..N {
         let bits = x[j].to_bits();
         let i = 1023u64.wrapping_sub(bits >> 52);
-        in_range &= i < 16;
-        let i = if i < 16 { i as usize } else { 0 };
+        i_or |= i;
+        // (an index in range for every value; those out of range are replaced below)
+        let i = (i & 15) as usize;
         let k = ((bits >> 46) & 63) as usize;
         inv[j] = INV[k];
         p[j] = POW[k] * EXP2[i];
@@ -47,7 +49,7 @@ pub(crate) fn pow_0_6_lanes<const N: usize>(x: &[f64; N], out: &mut [f64; N]) {
     for j in 0..N {
         out[j] = series(x[j].to_bits(), inv[j], p[j]);
     }
-    if !in_range {
+    if i_or >= 16 {
         for j in 0..N {
             if 1023u64.wrapping_sub(x[j].to_bits() >> 52) >= 16 {
                 out[j] = x[j].powf(0.6);

@@ -45,14 +45,13 @@ pub fn rate_constants(t_act_s: f64, t_deact_s: f64) -> (f64, f64) {
 /// non-zero resting active state UMB03 requires) and capped at 1.
 #[inline]
 pub fn effective_stim(stim: f64, act_min: f64) -> f64 {
-    // clamp(STIM, ACT_min, 1) by comparisons (f64::clamp also checks its bounds);
-    // NaN stays NaN
-    if stim < act_min {
-        act_min
-    } else if stim > 1.0 {
+    // clamp(STIM, ACT_min, 1) by two selects (a max and a min; f64::clamp also checks
+    // its bounds); NaN stays NaN
+    let u = if stim < act_min { act_min } else { stim };
+    if u > 1.0 {
         1.0
     } else {
-        stim
+        u
     }
 }
 

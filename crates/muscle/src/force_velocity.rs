@@ -69,12 +69,14 @@ pub fn afactor(act: f64) -> f64 {
 #[inline]
 pub fn afactor_lanes<const N: usize>(act: &[f64; N], out: &mut [f64; N]) {
     let (mut inv, mut pow_k, mut exp2_i) = ([0.0; N], [0.0; N], [0.0; N]);
-    let mut in_range = true;
+    // (every i < 16 exactly when their bitwise or is: an i ≥ 16 has a bit ≥ 16 set)
+    let mut i_or = 0u64;
     for j in 0..N {
         let bits = act[j].to_bits();
         let i = 1023u64.wrapping_sub(bits >> 52);
-        in_range &= i < 16;
-        let i = if i < 16 { i as usize } else { 0 };
+        i_or |= i;
+        // (an index in range for every value; those out of range are replaced below)
+        let i = (i & 15) as usize;
         let k = ((bits >> 46) & 63) as usize;
         inv[j] = AF_INV[k];
         pow_k[j] = AF_POW[k];
@@ -83,7 +85,7 @@ pub fn afactor_lanes<const N: usize>(act: &[f64; N], out: &mut [f64; N]) {
     for j in 0..N {
         out[j] = afactor_series(act[j].to_bits(), inv[j], pow_k[j], exp2_i[j]);
     }
-    if !in_range {
+    if i_or >= 16 {
         for j in 0..N {
             if 1023u64.wrapping_sub(act[j].to_bits() >> 52) >= 16 {
                 out[j] = act[j].powf(-AFACTOR_EXPONENT);

@@ -214,9 +214,9 @@ struct Bracketed {
 /// bounds); NaN stays NaN.
 #[inline(always)]
 fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
-    if x < lo {
-        lo
-    } else if x > hi {
+    // (two selects, which compile to a max and a min, rather than nested branches)
+    let x = if x < lo { lo } else { x };
+    if x > hi {
         hi
     } else {
         x
