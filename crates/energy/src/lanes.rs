@@ -67,23 +67,24 @@ impl<const N: usize> Umb03Arrays<N> {
     }
 }
 
-/// The state of `N` muscles as the energy model sees it ([`MuscleState`] by field).
+/// The state of `N` muscles as the energy model sees it ([`MuscleState`] by field, each
+/// an array borrowed from wherever the simulation keeps it).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LaneStates<const N: usize> {
+pub struct LaneStates<'a, const N: usize> {
     /// STIM of each muscle.
-    pub stim: [f64; N],
+    pub stim: &'a [f64; N],
     /// ACT of each muscle.
-    pub act: [f64; N],
+    pub act: &'a [f64; N],
     /// LCE of each muscle, m.
-    pub lce: [f64; N],
+    pub lce: &'a [f64; N],
     /// LCEOPT of each muscle, m.
-    pub lce_opt: [f64; N],
+    pub lce_opt: &'a [f64; N],
     /// VCE of each muscle, m/s (negative while shortening).
-    pub vce: [f64; N],
+    pub vce: &'a [f64; N],
     /// FCE of each muscle, N.
-    pub fce: [f64; N],
+    pub fce: &'a [f64; N],
     /// FISO of each muscle.
-    pub fiso: [f64; N],
+    pub fiso: &'a [f64; N],
 }
 
 /// The energy-rate breakdown of `N` muscles ([`EnergyRates`] by field), W/kg.
@@ -113,7 +114,7 @@ impl<const N: usize> Default for LaneRates<N> {
     }
 }
 
-impl<const N: usize> LaneStates<N> {
+impl<const N: usize> LaneStates<'_, N> {
     /// The state of muscle `i`.
     #[inline(always)]
     pub fn get(&self, i: usize) -> MuscleState {
@@ -163,7 +164,7 @@ impl<const N: usize> EnergyLanes<N> {
     /// The energy-rate breakdown of every muscle, written to `out`: the same values as
     /// [`MuscleEnergy::rates`] of each. States are not checked (NaN in gives NaN out).
     #[inline]
-    pub fn rates(&self, states: &LaneStates<N>, out: &mut LaneRates<N>) {
+    pub fn rates(&self, states: &LaneStates<'_, N>, out: &mut LaneRates<N>) {
         let Some((cap, floor)) = self.shared_umb03 else {
             for i in 0..N {
                 out.set(i, self.models[i].rates(&states.get(i)));
@@ -196,7 +197,7 @@ impl<const N: usize> EnergyLanes<N> {
     #[inline(always)]
     fn umb03_loop(
         &self,
-        states: &LaneStates<N>,
+        states: &LaneStates<'_, N>,
         a: &[f64; N],
         a_am: &[f64; N],
         cap: SlowTwitchCap,

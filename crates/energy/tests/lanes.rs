@@ -11,28 +11,29 @@ use metab_energy::{
 
 const N: usize = 8;
 
-fn states(k: usize) -> LaneStates<N> {
+/// The arrays of a `LaneStates`: STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO.
+fn states(k: usize) -> [[f64; N]; 7] {
     let f = |i: usize, a: f64, b: f64| {
         // a spread of values in [a, b] that differs by lane and case
         let x = ((i * 7 + k * 13) % 17) as f64 / 16.0;
         a + (b - a) * x
     };
     let lce_opt: [f64; N] = std::array::from_fn(|i| 0.05 + 0.01 * i as f64);
-    LaneStates {
-        stim: std::array::from_fn(|i| {
+    [
+        std::array::from_fn(|i| {
             if (i + k).is_multiple_of(5) {
                 0.0
             } else {
                 f(i, 0.0, 1.0)
             }
         }),
-        act: std::array::from_fn(|i| f(i + 3, 0.01, 1.0)),
-        lce: std::array::from_fn(|i| lce_opt[i] * f(i + 5, 0.6, 1.4)),
+        std::array::from_fn(|i| f(i + 3, 0.01, 1.0)),
+        std::array::from_fn(|i| lce_opt[i] * f(i + 5, 0.6, 1.4)),
         lce_opt,
-        vce: std::array::from_fn(|i| lce_opt[i] * f(i + 1, -8.0, 4.0)),
-        fce: std::array::from_fn(|i| f(i + 2, 0.0, 900.0)),
-        fiso: std::array::from_fn(|i| f(i + 4, 0.1, 1.0)),
-    }
+        std::array::from_fn(|i| lce_opt[i] * f(i + 1, -8.0, 4.0)),
+        std::array::from_fn(|i| f(i + 2, 0.0, 900.0)),
+        std::array::from_fn(|i| f(i + 4, 0.1, 1.0)),
+    ]
 }
 
 #[test]
@@ -72,7 +73,16 @@ fn lanes_equal_per_muscle_rates_bit_for_bit() {
             std::array::from_fn(|i| MuscleEnergy::new(&params[i], opts).unwrap());
         let lanes = EnergyLanes::new(models);
         for k in 0..40 {
-            let s = states(k);
+            let v = states(k);
+            let s = LaneStates {
+                stim: &v[0],
+                act: &v[1],
+                lce: &v[2],
+                lce_opt: &v[3],
+                vce: &v[4],
+                fce: &v[5],
+                fiso: &v[6],
+            };
             let mut out = LaneRates::default();
             lanes.rates(&s, &mut out);
             for i in 0..N {

@@ -111,6 +111,17 @@ impl EnergyLedger {
     }
 }
 
+/// The per-muscle terms of [`MuscleLedger`], one array per term, J.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct MuscleLedgerLanes {
+    activation_heat_j: [f64; N_MUSCLES],
+    maintenance_heat_j: [f64; N_MUSCLES],
+    sl_heat_j: [f64; N_MUSCLES],
+    ce_work_j: [f64; N_MUSCLES],
+    total_j: [f64; N_MUSCLES],
+    mtu_work_j: [f64; N_MUSCLES],
+}
+
 /// What happened in the last step (for recording and inspection).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepReport {
@@ -148,7 +159,10 @@ pub struct GaitSim<'m, P: PhysicsModel = crate::mj::MjPhysics> {
     model: &'m GaitModel<P>,
     body: P::Body,
     muscles: [MuscleState; N_MUSCLES],
+    /// The ledger's whole-body terms (its `muscles` are kept in `muscle_j`).
     ledger: EnergyLedger,
+    /// The per-muscle terms of the ledger, by term (sums over all muscles at once).
+    muscle_j: MuscleLedgerLanes,
     last: StepReport,
     /// Contact forces of each point in the last two steps (zero when it was off the
     /// ground), to start the next solve.
@@ -189,6 +203,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
             body,
             muscles,
             ledger: EnergyLedger::default(),
+            muscle_j: MuscleLedgerLanes::default(),
             last: StepReport::default(),
             contact_warm: [[[0.0; 2]; 4]; 2],
             memo: [StepMemo::default(); N_MUSCLES],
@@ -204,8 +219,20 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         &self.body
     }
     /// The energy ledger so far.
-    pub fn ledger(&self) -> &EnergyLedger {
-        &self.ledger
+    pub fn ledger(&self) -> EnergyLedger {
+        let mut l = self.ledger;
+        let m = &self.muscle_j;
+        for i in 0..N_MUSCLES {
+            l.muscles[i] = MuscleLedger {
+                activation_heat_j: m.activation_heat_j[i],
+                maintenance_heat_j: m.maintenance_heat_j[i],
+                sl_heat_j: m.sl_heat_j[i],
+                ce_work_j: m.ce_work_j[i],
+                total_j: m.total_j[i],
+                mtu_work_j: m.mtu_work_j[i],
+            };
+        }
+        l
     }
     /// The last step's report.
     pub fn last_step(&self) -> &StepReport {
@@ -359,34 +386,36 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 muscle: muscle_name(i),
                 what: format!("at t = {:.4} s: {e}", self.body.time()),
             })?;
-            let mut es = LaneStates {
-                stim: *stim,
-                act: [0.0; N_MUSCLES],
-                lce: [0.0; N_MUSCLES],
-                lce_opt: *model.muscle_lce_opt(),
-                vce: out.vce,
-                fce: out.fce,
-                fiso: out.fiso,
-            };
+            let (mut act, mut lce) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
             for i in 0..N_MUSCLES {
                 let f = out.fce[i];
                 self.body.set_muscle_force(i, f);
                 paths.sub_force(i, f, &mut tau_act);
-                es.act[i] = self.muscles[i].act;
-                es.lce[i] = self.muscles[i].lce;
+                act[i] = self.muscles[i].act;
+                lce[i] = self.muscles[i].lce;
             }
+            let es = LaneStates {
+                stim,
+                act: &act,
+                lce: &lce,
+                lce_opt: model.muscle_lce_opt(),
+                vce: &out.vce,
+                fce: &out.fce,
+                fiso: &out.fiso,
+            };
             let mut r = LaneRates::default();
             model.muscle_energies().rates(&es, &mut r);
             let (mass, mass_h) = (model.muscle_masses_kg(), model.muscle_mass_h());
+            let m = &mut self.muscle_j;
             for i in 0..N_MUSCLES {
-                let led = &mut self.ledger.muscles[i];
-                led.activation_heat_j += r.activation_heat[i] * mass_h[i];
-                led.maintenance_heat_j += r.maintenance_heat[i] * mass_h[i];
-                led.sl_heat_j += r.sl_heat[i] * mass_h[i];
-                led.ce_work_j += r.work_rate[i] * mass_h[i];
-                led.total_j += r.total[i] * mass_h[i];
-                let w = r.total[i] * mass[i];
-                rep.muscle_rate_w[i] = w;
+                m.activation_heat_j[i] += r.activation_heat[i] * mass_h[i];
+                m.maintenance_heat_j[i] += r.maintenance_heat[i] * mass_h[i];
+                m.sl_heat_j[i] += r.sl_heat[i] * mass_h[i];
+                m.ce_work_j[i] += r.work_rate[i] * mass_h[i];
+                m.total_j[i] += r.total[i] * mass_h[i];
+                rep.muscle_rate_w[i] = r.total[i] * mass[i];
+            }
+            for w in rep.muscle_rate_w {
                 whole_w += w;
             }
             rep.force_n = out.fce;
@@ -430,7 +459,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         let q1 = self.body.qpos();
         for i in 0..N_MUSCLES {
             let dl = paths.dot_diff(i, q1, &q);
-            self.ledger.muscles[i].mtu_work_j -= rep.force_n[i] * dl;
+            self.muscle_j.mtu_work_j[i] -= rep.force_n[i] * dl;
         }
         let dot = |a: &[f64; NQ]| -> f64 { (0..NQ).map(|j| a[j] * vm[j]).sum::<f64>() * h };
         self.ledger.passive_work_j += dot(&tau_p);

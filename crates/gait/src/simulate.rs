@@ -319,7 +319,7 @@ pub fn simulate<P: PhysicsModel>(
     // measuring the distance and the final mechanical energy.
     sim.sync_kinematics()?;
     let com1 = sim.com();
-    let ledger = *sim.ledger();
+    let ledger = sim.ledger();
     let duration_s = ledger.time_s;
     let distance = com1[0] - com0[0];
     let body_mass = model.body_mass_kg();
