@@ -386,18 +386,15 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 muscle: muscle_name(i),
                 what: format!("at t = {:.4} s: {e}", self.body.time()),
             })?;
-            let (mut act, mut lce) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
             for i in 0..N_MUSCLES {
                 let f = out.fce[i];
                 self.body.set_muscle_force(i, f);
                 paths.sub_force(i, f, &mut tau_act);
-                act[i] = self.muscles[i].act;
-                lce[i] = self.muscles[i].lce;
             }
             let es = LaneStates {
                 stim,
-                act: &act,
-                lce: &lce,
+                act: &out.act,
+                lce: &out.lce,
                 lce_opt: model.muscle_lce_opt(),
                 vce: &out.vce,
                 fce: &out.fce,

@@ -668,10 +668,14 @@ pub fn step_implicit_batch<const N: usize>(
     Ok(())
 }
 
-/// What [`step_implicit_lanes`] reports per muscle besides the new state, as arrays (the
-/// fields of [`StepOutput`]).
+/// What [`step_implicit_lanes`] reports per muscle, as arrays (the fields of
+/// [`StepOutput`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaneOutput<const N: usize> {
+    /// ACT⁺ (as in the new states).
+    pub act: [f64; N],
+    /// LCE⁺, m (as in the new states).
+    pub lce: [f64; N],
     /// CE velocity over the step, m/s (negative while shortening).
     pub vce: [f64; N],
     /// CE force = SEE force at the end of the step, N.
@@ -685,6 +689,8 @@ pub struct LaneOutput<const N: usize> {
 impl<const N: usize> Default for LaneOutput<N> {
     fn default() -> Self {
         LaneOutput {
+            act: [0.0; N],
+            lce: [0.0; N],
             vce: [0.0; N],
             fce: [0.0; N],
             fiso: [0.0; N],
@@ -694,7 +700,8 @@ impl<const N: usize> Default for LaneOutput<N> {
 }
 
 /// [`step_implicit_batch`] for a simulation: `states` (ACT, LCE of the `N` muscles) are
-/// advanced in place and VCE, FCE, FISO and the iteration counts written to `out`, with
+/// advanced in place and ACT⁺, LCE⁺, VCE, FCE, FISO and the iteration counts written to
+/// `out`, with
 /// the same bits as [`step_implicit_memo`] muscle by muscle.
 ///
 /// # Errors
@@ -836,6 +843,8 @@ pub fn step_implicit_lanes<const N: usize>(
             act: act[i],
             lce: lce[i],
         };
+        out.act[i] = act[i];
+        out.lce[i] = lce[i];
         memos[i].push(out.vce[i]);
     }
     Ok(())
