@@ -27,11 +27,17 @@
 //! ```
 //!
 //! (Callgrind counts include only `measured_run`; per step = total / N.) Measured that way
-//! at dt = 2 ms after issue 4's speed work: bare 42.1k instructions per step, full 52.2k
-//! (+23.8 %; before: 56.4k, +33.7 %), of which the 16 implicit muscle solves
-//! (`step_implicit_batch`) 6.4k (7.9k before), the energy rates 2.2k (3.7k), the gait
-//! layer's muscle bookkeeping 1.1k (2.2k) and this bench's excitation lookup (`stim_at`)
-//! 0.4k. The wall-clock ratio the bench prints follows the instruction ratio within the
+//! at dt = 2 ms: bare 42.1k instructions per step, full 50.5k (+19.8 %; 52.2k, +23.8 %,
+//! after issue 4's first speed pass; 56.4k, +33.7 %, before it), of which the 16 implicit
+//! muscle solves (`step_implicit_lanes`) 5.7k (6.4k after the first pass, 7.9k before),
+//! the energy rates (`EnergyLanes::rates`) 1.2k (2.2k, 3.7k), the gait layer's muscle
+//! bookkeeping (predicted tendon lengths, forces, ledger) 1.0k (1.1k, 2.2k) and this
+//! bench's excitation lookup (`stim_at`) 0.4k. The second pass:
+//! the muscles' AFACTOR and A^0.6 evaluated for all lanes at once (table look-ups, then
+//! one vectorising loop for the series), the exact UMB03 rates over arrays with the
+//! options hoisted (a branch-free loop that vectorises), the ledger kept by term, the
+//! predicted tendon lengths as one dense sum by coordinate, clamps as max/min selects.
+//! The wall-clock ratio the bench prints follows the instruction ratio within the
 //! noise of the shared machine.
 
 use std::hint::black_box;
