@@ -19,6 +19,10 @@
 //! Each has a C¹ smooth form for gradient-based optimisers ([`EnergyOptions::smoothing`],
 //! [`smooth`]) that tends to the exact one as its sharpness b grows.
 //!
+//! A simulation compiles one [`MuscleEnergy`] per muscle once; [`EnergyLanes`] evaluates
+//! all of them per step over arrays ([`LaneStates`] → [`LaneRates`]), bit for bit as
+//! [`MuscleEnergy::rates`] each.
+//!
 //! Conventions: SI units; the CE velocity is **negative while shortening**; rates are
 //! W/kg of muscle unless a name says W.
 //!

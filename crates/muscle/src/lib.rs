@@ -15,6 +15,9 @@
 //! * [`step_implicit`]: backward-Euler step for simulations at dt = 0.5–2 ms, stable where
 //!   the explicit derivative is stiff; returns VCE, FCE and FISO for the energy model
 //!   ([`StepOutput::energy_state`], [`MuscleParams::energy_params`]).
+//! * [`step_implicit_lanes`]: the implicit step of N muscles at once for a simulation
+//!   (states in place, outputs as arrays, [`LaneOutput`]), bit for bit as
+//!   [`step_implicit_memo`] muscle by muscle.
 //! * [`umb03_eight`]: the eight muscles of the UMB03 gait model from `models/muscles.json`;
 //!   [`MuscleSet::from_path`] loads any such file.
 //!
