@@ -19,6 +19,10 @@
 //! Each has a C¹ smooth form for gradient-based optimisers ([`EnergyOptions::smoothing`],
 //! [`smooth`]) that tends to the exact one as its sharpness b grows.
 //!
+//! A simulation compiles one [`MuscleEnergy`] per muscle once; [`EnergyLanes`] evaluates
+//! all of them per step over arrays ([`LaneStates`] → [`LaneRates`]), bit for bit as
+//! [`MuscleEnergy::rates`] each.
+//!
 //! Conventions: SI units; the CE velocity is **negative while shortening**; rates are
 //! W/kg of muscle unless a name says W.
 //!
@@ -56,6 +60,7 @@ pub mod bhargava04;
 mod body;
 mod error;
 pub mod heat;
+mod lanes;
 mod options;
 mod params;
 mod pow;
@@ -68,6 +73,7 @@ mod umberger;
 
 pub use body::{WholeBody, NON_MUSCLE_RATE_W_PER_KG};
 pub use error::EnergyError;
+pub use lanes::{EnergyLanes, LaneRates, LaneStates};
 pub use options::{
     Bhargava04Shortening, EnergyModel, EnergyOptions, HeatFloor, SlowTwitchCap, Smoothing,
 };

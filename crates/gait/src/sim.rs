@@ -4,9 +4,9 @@
 //! One step of `h` seconds, in this order:
 //! 1. `step1`: kinematics, bias forces; tendon lengths ℓ and velocities ℓ̇ of the muscle
 //!    paths (`Σ coef·q`, `Σ coef·q̇`, see [`crate::mj`]);
-//! 2. per muscle: LMTU⁺ = lmtu0 + ℓ + h·ℓ̇ (the musculotendon length predicted for the end
+//! 2. per muscle: LMTU⁺ = lmtu0 + (ℓ + h·ℓ̇) (the musculotendon length predicted for the end
 //!    of the step); then the implicit update of ACT and LCE of all 16 muscles in lockstep
-//!    ([`metab_muscle::step_implicit_batch`]: backward Euler, each solve started from its
+//!    ([`metab_muscle::step_implicit_lanes`]: backward Euler, each solve started from its
 //!    muscle's extrapolated CE velocity, tolerance [`crate::GaitOptions::implicit`]), and
 //!    the tendon forces F = F_SEE(LMTU⁺ − LCE⁺), which act on the skeleton with the moment
 //!    arms of the paths;
@@ -17,7 +17,8 @@
 //! 6. mechanical work of muscles, contact and passive moments over the step, with the
 //!    mid-step velocity `(q̇ + q̇⁺)/2`.
 
-use metab_muscle::{step_implicit_batch, MuscleState, StepMemo, StepOutput};
+use metab_energy::{LaneRates, LaneStates};
+use metab_muscle::{step_implicit_lanes, LaneOutput, MuscleState, StepMemo};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{solve_implicit, MAX_POINTS};
@@ -110,6 +111,17 @@ impl EnergyLedger {
     }
 }
 
+/// The per-muscle terms of [`MuscleLedger`], one array per term, J.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct MuscleLedgerLanes {
+    activation_heat_j: [f64; N_MUSCLES],
+    maintenance_heat_j: [f64; N_MUSCLES],
+    sl_heat_j: [f64; N_MUSCLES],
+    ce_work_j: [f64; N_MUSCLES],
+    total_j: [f64; N_MUSCLES],
+    mtu_work_j: [f64; N_MUSCLES],
+}
+
 /// What happened in the last step (for recording and inspection).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepReport {
@@ -147,7 +159,10 @@ pub struct GaitSim<'m, P: PhysicsModel = crate::mj::MjPhysics> {
     model: &'m GaitModel<P>,
     body: P::Body,
     muscles: [MuscleState; N_MUSCLES],
+    /// The ledger's whole-body terms (its `muscles` are kept in `muscle_j`).
     ledger: EnergyLedger,
+    /// The per-muscle terms of the ledger, by term (sums over all muscles at once).
+    muscle_j: MuscleLedgerLanes,
     last: StepReport,
     /// Contact forces of each point in the last two steps (zero when it was off the
     /// ground), to start the next solve.
@@ -188,6 +203,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
             body,
             muscles,
             ledger: EnergyLedger::default(),
+            muscle_j: MuscleLedgerLanes::default(),
             last: StepReport::default(),
             contact_warm: [[[0.0; 2]; 4]; 2],
             memo: [StepMemo::default(); N_MUSCLES],
@@ -203,8 +219,20 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         &self.body
     }
     /// The energy ledger so far.
-    pub fn ledger(&self) -> &EnergyLedger {
-        &self.ledger
+    pub fn ledger(&self) -> EnergyLedger {
+        let mut l = self.ledger;
+        let m = &self.muscle_j;
+        for i in 0..N_MUSCLES {
+            l.muscles[i] = MuscleLedger {
+                activation_heat_j: m.activation_heat_j[i],
+                maintenance_heat_j: m.maintenance_heat_j[i],
+                sl_heat_j: m.sl_heat_j[i],
+                ce_work_j: m.ce_work_j[i],
+                total_j: m.total_j[i],
+                mtu_work_j: m.mtu_work_j[i],
+            };
+        }
+        l
     }
     /// The last step's report.
     pub fn last_step(&self) -> &StepReport {
@@ -338,49 +366,58 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         if run_muscles {
             // the musculotendon lengths predicted for the end of the step, then all 16
             // CE-length solves in lockstep, each started from its last CE velocities
-            let (mut ten_l, mut ten_v) = ([0.0; N_MUSCLES], [0.0; N_MUSCLES]);
-            self.body.tendon_lengths_velocities(&mut ten_l, &mut ten_v);
             let mut lmtu_next = [0.0; N_MUSCLES];
+            self.body.predicted_tendon_lengths(h, &mut lmtu_next);
             for i in 0..N_MUSCLES {
-                lmtu_next[i] = lmtu0[i] + ten_l[i] + h * ten_v[i];
+                lmtu_next[i] += lmtu0[i];
             }
-            let mut outs = [StepOutput::default(); N_MUSCLES];
-            step_implicit_batch(
+            let mut out = LaneOutput::default();
+            step_implicit_lanes(
                 model.muscles(),
-                &self.muscles,
+                &mut self.muscles,
                 &lmtu_next,
                 stim,
                 h,
                 &opts.implicit,
                 &mut self.memo,
-                &mut outs,
+                &mut out,
             )
             .map_err(|(i, e)| GaitError::Muscle {
                 muscle: muscle_name(i),
                 what: format!("at t = {:.4} s: {e}", self.body.time()),
             })?;
             for i in 0..N_MUSCLES {
-                let out = &outs[i];
-                self.muscles[i] = out.state;
-                let f = out.fce;
+                let f = out.fce[i];
                 self.body.set_muscle_force(i, f);
                 paths.sub_force(i, f, &mut tau_act);
-                let r = model
-                    .muscle_energy(i)
-                    .rates(&out.energy_state(model.muscle(i)));
-                let mass = model.muscle_mass_kg(i);
-                let led = &mut self.ledger.muscles[i];
-                led.activation_heat_j += r.activation_heat * mass * h;
-                led.maintenance_heat_j += r.maintenance_heat * mass * h;
-                led.sl_heat_j += r.sl_heat * mass * h;
-                led.ce_work_j += r.work_rate * mass * h;
-                led.total_j += r.total * mass * h;
-                rep.force_n[i] = f;
-                rep.vce[i] = out.vce;
-                rep.fiso[i] = out.fiso;
-                rep.muscle_rate_w[i] = r.total * mass;
-                whole_w += r.total * mass;
             }
+            let es = LaneStates {
+                stim,
+                act: &out.act,
+                lce: &out.lce,
+                lce_opt: model.muscle_lce_opt(),
+                vce: &out.vce,
+                fce: &out.fce,
+                fiso: &out.fiso,
+            };
+            let mut r = LaneRates::default();
+            model.muscle_energies().rates(&es, &mut r);
+            let (mass, mass_h) = (model.muscle_masses_kg(), model.muscle_mass_h());
+            let m = &mut self.muscle_j;
+            for i in 0..N_MUSCLES {
+                m.activation_heat_j[i] += r.activation_heat[i] * mass_h[i];
+                m.maintenance_heat_j[i] += r.maintenance_heat[i] * mass_h[i];
+                m.sl_heat_j[i] += r.sl_heat[i] * mass_h[i];
+                m.ce_work_j[i] += r.work_rate[i] * mass_h[i];
+                m.total_j[i] += r.total[i] * mass_h[i];
+                rep.muscle_rate_w[i] = r.total[i] * mass[i];
+            }
+            for w in rep.muscle_rate_w {
+                whole_w += w;
+            }
+            rep.force_n = out.fce;
+            rep.vce = out.vce;
+            rep.fiso = out.fiso;
         }
         if run_muscles {
             let non_muscle_w = opts.body.non_muscle_rate_w_per_kg
@@ -419,7 +456,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         let q1 = self.body.qpos();
         for i in 0..N_MUSCLES {
             let dl = paths.dot_diff(i, q1, &q);
-            self.ledger.muscles[i].mtu_work_j -= rep.force_n[i] * dl;
+            self.muscle_j.mtu_work_j[i] -= rep.force_n[i] * dl;
         }
         let dot = |a: &[f64; NQ]| -> f64 { (0..NQ).map(|j| a[j] * vm[j]).sum::<f64>() * h };
         self.ledger.passive_work_j += dot(&tau_p);

@@ -32,9 +32,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::{activation_step_exact, effective_stim};
 use crate::error::{finite, MuscleError};
-use crate::force_velocity::afactor;
 #[cfg(doc)]
 use crate::force_velocity::ForceVelocity;
+use crate::force_velocity::{afactor, afactor_lanes};
 use crate::params::MuscleParams;
 use crate::see::{see_force, see_force_slope};
 use crate::state::{check_inputs, MuscleState};
@@ -214,9 +214,9 @@ struct Bracketed {
 /// bounds); NaN stays NaN.
 #[inline(always)]
 fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
-    if x < lo {
-        lo
-    } else if x > hi {
+    // (two selects, which compile to a max and a min, rather than nested branches)
+    let x = if x < lo { lo } else { x };
+    if x > hi {
         hi
     } else {
         x
@@ -511,7 +511,7 @@ impl Residual<'_> {
 /// The residual and the bracket of one step's CE-length solve, given ACT⁺ (inputs
 /// checked): at twice the largest unloaded speed (or more) the continued hyperbola gives
 /// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is slack and the CE
-/// is not shortening, so r > 0.
+/// is not shortening, so r > 0. `af` is AFACTOR(ACT⁺).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn setup_step<'p>(
@@ -523,13 +523,13 @@ fn setup_step<'p>(
     inv_dt: f64,
     opts: &ImplicitOptions,
     lce_guess: f64,
+    af: f64,
 ) -> (Residual<'p>, Bracketed) {
     let lce_guess = if lce_guess.is_finite() {
         lce_guess
     } else {
         state.lce
     };
-    let af = afactor(act);
     let lce0 = state.lce;
     let h = dt * p.lce_opt();
     let res = Residual {
@@ -553,6 +553,16 @@ fn setup_step<'p>(
     (res, b)
 }
 
+/// The error of a step whose LCE⁺ is not positive.
+#[cold]
+fn lce_not_positive(lce: f64) -> MuscleError {
+    MuscleError::OutOfRange {
+        field: "lce",
+        value: lce,
+        expected: "> 0 after the step (musculotendon length too short)",
+    }
+}
+
 /// The step's output once LCE⁺ is found.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -568,11 +578,7 @@ fn finish_step(
     iterations: u32,
 ) -> Result<StepOutput, MuscleError> {
     if lce <= 0.0 {
-        return Err(MuscleError::OutOfRange {
-            field: "lce",
-            value: lce,
-            expected: "> 0 after the step (musculotendon length too short)",
-        });
+        return Err(lce_not_positive(lce));
     }
     Ok(StepOutput {
         state: MuscleState { act, lce },
@@ -599,7 +605,17 @@ fn solve_step(
     lce_guess: f64,
 ) -> Result<StepOutput, MuscleError> {
     let inv_dt = 1.0 / dt;
-    let (res, mut b) = setup_step(p, state, act, lmtu_next, dt, inv_dt, opts, lce_guess);
+    let (res, mut b) = setup_step(
+        p,
+        state,
+        act,
+        lmtu_next,
+        dt,
+        inv_dt,
+        opts,
+        lce_guess,
+        afactor(act),
+    );
     for it in 1..=opts.max_iter {
         let (r, dr) = res.eval(b.x);
         match b.update(r, dr) {
@@ -614,7 +630,9 @@ fn solve_step(
 /// [`step_implicit_memo`] for `N` muscles at once, with the same results bit for bit,
 /// written to `out`: the solves advance in lockstep (every muscle's first residual, then
 /// the second of those not yet converged, …), so that the muscles' independent arithmetic
-/// overlaps instead of each solve waiting on its own chain of divisions.
+/// overlaps instead of each solve waiting on its own chain of divisions. (A simulation
+/// calls [`step_implicit_lanes`], which updates the states in place and writes VCE, FCE
+/// and FISO to arrays.)
 ///
 /// # Errors
 /// `(i, error)` for a muscle `i` whose step fails (input checks first, then the solves;
@@ -631,6 +649,75 @@ pub fn step_implicit_batch<const N: usize>(
     memos: &mut [StepMemo; N],
     out: &mut [StepOutput; N],
 ) -> Result<(), (usize, MuscleError)> {
+    let mut next = *states;
+    let mut lanes = LaneOutput::<N>::default();
+    step_implicit_lanes(
+        params, &mut next, lmtu_next, stim, dt, opts, memos, &mut lanes,
+    )?;
+    for i in 0..N {
+        out[i] = StepOutput {
+            state: next[i],
+            vce: lanes.vce[i],
+            fce: lanes.fce[i],
+            fiso: lanes.fiso[i],
+            stim: stim[i],
+            dt,
+            iterations: lanes.iterations[i],
+        };
+    }
+    Ok(())
+}
+
+/// What [`step_implicit_lanes`] reports per muscle, as arrays (the fields of
+/// [`StepOutput`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneOutput<const N: usize> {
+    /// ACT⁺ (as in the new states).
+    pub act: [f64; N],
+    /// LCE⁺, m (as in the new states).
+    pub lce: [f64; N],
+    /// CE velocity over the step, m/s (negative while shortening).
+    pub vce: [f64; N],
+    /// CE force = SEE force at the end of the step, N.
+    pub fce: [f64; N],
+    /// FISO at LCE⁺.
+    pub fiso: [f64; N],
+    /// Solver iterations used.
+    pub iterations: [u32; N],
+}
+
+impl<const N: usize> Default for LaneOutput<N> {
+    fn default() -> Self {
+        LaneOutput {
+            act: [0.0; N],
+            lce: [0.0; N],
+            vce: [0.0; N],
+            fce: [0.0; N],
+            fiso: [0.0; N],
+            iterations: [0; N],
+        }
+    }
+}
+
+/// [`step_implicit_batch`] for a simulation: `states` (ACT, LCE of the `N` muscles) are
+/// advanced in place and ACT⁺, LCE⁺, VCE, FCE, FISO and the iteration counts written to
+/// `out`, with
+/// the same bits as [`step_implicit_memo`] muscle by muscle.
+///
+/// # Errors
+/// As [`step_implicit_batch`]; on error `states` and the memos' velocities are unchanged
+/// and `out` is unspecified.
+#[allow(clippy::too_many_arguments)]
+pub fn step_implicit_lanes<const N: usize>(
+    params: &[MuscleParams; N],
+    states: &mut [MuscleState; N],
+    lmtu_next: &[f64; N],
+    stim: &[f64; N],
+    dt: f64,
+    opts: &ImplicitOptions,
+    memos: &mut [StepMemo; N],
+    out: &mut LaneOutput<N>,
+) -> Result<(), (usize, MuscleError)> {
     if N == 0 {
         return Ok(());
     }
@@ -640,38 +727,57 @@ pub fn step_implicit_batch<const N: usize>(
         }
     }
     let inv_dt = 1.0 / dt;
+    // per muscle: ACT⁺, ACT⁺·FMAX, AREL·AFACTOR(ACT⁺) and the bracket of the solve
     let mut act = [0.0; N];
+    let mut scale = [0.0; N];
+    let mut a_base = [0.0; N];
     // (placeholders, each overwritten below before it is used)
-    let placeholder = (
-        Residual {
-            p: &params[0],
-            lce0: 0.0,
-            inv_h: 0.0,
-            lmtu_next: 0.0,
-            scale: 0.0,
-            a_base: 0.0,
-        },
-        Bracketed::new(0.0, 0.0, 0.0, 0.0),
-    );
-    let mut solves = [placeholder; N];
+    let mut solves = [Bracketed::new(0.0, 0.0, 0.0, 0.0); N];
     for i in 0..N {
         let p = &params[i];
         let u = effective_stim(stim[i], p.act_min());
         let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
         act[i] = u + (states[i].act - u) * decay;
-        let guess = memos[i].lce_guess(states[i].lce, dt);
-        solves[i] = setup_step(p, &states[i], act[i], lmtu_next[i], dt, inv_dt, opts, guess);
     }
+    let mut af = [0.0; N];
+    afactor_lanes(&act, &mut af);
+    for i in 0..N {
+        let p = &params[i];
+        let guess = memos[i].lce_guess(states[i].lce, dt);
+        let (res, b) = setup_step(
+            p,
+            &states[i],
+            act[i],
+            lmtu_next[i],
+            dt,
+            inv_dt,
+            opts,
+            guess,
+            af[i],
+        );
+        scale[i] = res.scale;
+        a_base[i] = res.a_base;
+        solves[i] = b;
+    }
+    let residual = |i: usize| Residual {
+        p: &params[i],
+        lce0: states[i].lce,
+        inv_h: params[i].inv_lce_opt() * inv_dt,
+        lmtu_next: lmtu_next[i],
+        scale: scale[i],
+        a_base: a_base[i],
+    };
     // per muscle: the iteration that found the root (0: none yet); the first iteration
     // evaluates every muscle, the later ones those still running (ascending)
-    let mut found = [0u32; N];
     let mut lce = [0.0; N];
+    let found = &mut out.iterations;
     let mut running = [0usize; N];
     let mut n_running = 0;
     if opts.max_iter >= 1 {
         for i in 0..N {
-            let (res, b) = &mut solves[i];
-            let (r, dr) = res.eval(b.x);
+            let b = &mut solves[i];
+            let (r, dr) = residual(i).eval(b.x);
+            found[i] = 0;
             match b.update(r, dr) {
                 Next::Root(x) => {
                     lce[i] = x;
@@ -684,6 +790,8 @@ pub fn step_implicit_batch<const N: usize>(
                 Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
             }
         }
+    } else {
+        *found = [0; N];
     }
     for it in 2..=opts.max_iter {
         if n_running == 0 {
@@ -692,8 +800,8 @@ pub fn step_implicit_batch<const N: usize>(
         let mut kept = 0;
         for k in 0..n_running {
             let i = running[k];
-            let (res, b) = &mut solves[i];
-            let (r, dr) = res.eval(b.x);
+            let b = &mut solves[i];
+            let (r, dr) = residual(i).eval(b.x);
             match b.update(r, dr) {
                 Next::Root(x) => {
                     lce[i] = x;
@@ -708,25 +816,36 @@ pub fn step_implicit_batch<const N: usize>(
         }
         n_running = kept;
     }
-    for i in 0..N {
-        if found[i] == 0 {
-            return Err((i, solves[i].1.not_converged(opts.max_iter)));
-        }
-        out[i] = finish_step(
-            &params[i],
-            &states[i],
-            act[i],
-            lmtu_next[i],
-            stim[i],
-            dt,
-            inv_dt,
-            lce[i],
-            found[i],
-        )
-        .map_err(|e| (i, e))?;
+    // (the smallest LCE⁺ decides whether any is ≤ 0; an unconverged muscle's is 0)
+    let mut min_lce = f64::INFINITY;
+    for &l in &lce {
+        min_lce = if l < min_lce { l } else { min_lce };
+    }
+    if n_running > 0 || min_lce <= 0.0 {
+        let i = (0..N)
+            .find(|&i| found[i] == 0 || lce[i] <= 0.0)
+            .unwrap_or(0);
+        return Err((
+            i,
+            if found[i] == 0 {
+                solves[i].not_converged(opts.max_iter)
+            } else {
+                lce_not_positive(lce[i])
+            },
+        ));
     }
     for i in 0..N {
-        memos[i].push(out[i].vce);
+        let p = &params[i];
+        out.vce[i] = (lce[i] - states[i].lce) * inv_dt;
+        out.fce[i] = see_force(p.k_see(), p.lslack(), lmtu_next[i] - lce[i]);
+        out.fiso[i] = p.fiso_at(lce[i]).0;
+        states[i] = MuscleState {
+            act: act[i],
+            lce: lce[i],
+        };
+        out.act[i] = act[i];
+        out.lce[i] = lce[i];
+        memos[i].push(out.vce[i]);
     }
     Ok(())
 }
