@@ -80,5 +80,6 @@ pub use options::{
 pub use params::{
     muscle_mass_kg, EnergyParams, MuscleMass, MUSCLE_DENSITY_KG_PER_M3, SPECIFIC_TENSION_PA,
 };
+pub use pow::RECIP_1_PLUS_K_64;
 pub use rates::{rates, EnergyRates, MuscleEnergy};
 pub use state::MuscleState;

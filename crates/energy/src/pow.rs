@@ -25,7 +25,7 @@ pub(crate) fn pow_0_6(x: f64) -> f64 {
         return x.powf(0.6);
     }
     let k = ((bits >> 46) & 63) as usize;
-    series(bits, INV[k], POW[k] * EXP2[i as usize])
+    series(bits, RECIP_1_PLUS_K_64[k], POW[k] * EXP2[i as usize])
 }
 
 /// [`pow_0_6`] of `N` values, the same bits each: the table look-ups of every value first,
@@ -43,7 +43,7 @@ pub(crate) fn pow_0_6_lanes<const N: usize>(x: &[f64; N], out: &mut [f64; N]) {
         // (an index in range for every value; those out of range are replaced below)
         let i = (i & 15) as usize;
         let k = ((bits >> 46) & 63) as usize;
-        inv[j] = INV[k];
+        inv[j] = RECIP_1_PLUS_K_64[k];
         p[j] = POW[k] * EXP2[i];
     }
     for j in 0..N {
@@ -144,8 +144,9 @@ const POW: [f64; 64] = [
     1.5014619910804108,
     1.50860050300045,
 ];
-/// `1/(1 + k/64)`, k = 0..63.
-const INV: [f64; 64] = [
+/// `1/(1 + k/64)`, k = 0..63: the reciprocal table of the mantissa split shared by the
+/// table-and-series powers (A^0.6 here, AFACTOR = ACT^−0.3 in metab-muscle).
+pub const RECIP_1_PLUS_K_64: [f64; 64] = [
     1.0,
     0.9846153846153847,
     0.9696969696969697,
