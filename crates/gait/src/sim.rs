@@ -274,6 +274,24 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         planar::kinetic_energy(&m, self.body.qvel()) + planar::potential_energy(&fr, inertia)
     }
 
+    /// Elastic energy stored in the body, J: the passive joint limits
+    /// ([`crate::passive::PassiveJoints::potential`]) and the 16 series elastic elements
+    /// (`LSEE = LMTU − LCE`, [`metab_muscle::see::see_energy`]). With
+    /// [`Self::mechanical_energy`] it is what a periodic step must give back: a step can
+    /// borrow from a wound-up joint limit or a stretched tendon as from its kinetic energy.
+    pub fn elastic_energy(&self) -> f64 {
+        let q = self.body.qpos();
+        let model = self.model;
+        let tendons: f64 = (0..N_MUSCLES)
+            .map(|i| {
+                let p = model.muscle(i);
+                let lsee = model.lmtu(i, q) - self.muscles[i].lce;
+                metab_muscle::see::see_energy(p.k_see(), p.lslack(), lsee)
+            })
+            .sum();
+        model.options().passive.potential(q) + tendons
+    }
+
     /// Whole-body centre of mass `[x, z]`, m.
     pub fn com(&self) -> [f64; 2] {
         planar::whole_body_com(&self.body.frames(), self.model.physics().inertia())

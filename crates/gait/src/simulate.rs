@@ -113,6 +113,10 @@ pub struct Outcome {
     pub passive_work_j: f64,
     /// Skeleton mechanical energy (kinetic + gravitational) at start and end, J.
     pub mechanical_energy_j: [f64; 2],
+    /// Elastic energy stored in the joint limits and tendons at start and end, J
+    /// ([`GaitSim::elastic_energy`]).
+    #[serde(default)]
+    pub elastic_energy_j: [f64; 2],
     /// First touch of the ground by anything but the feet, if any.
     pub non_foot_contact: Option<GroundTouch>,
     /// Right heel strike, left toe-off and touchdown in the first step.
@@ -235,6 +239,7 @@ pub fn simulate<P: PhysicsModel>(
     let n_steps = (duration / h).round().max(1.0) as usize;
     let com0 = sim.com();
     let e0 = sim.mechanical_energy();
+    let elastic0 = sim.elastic_energy();
     let mut traj = opts.record.map(|_| Trajectory::default());
     let every = opts.record.map_or(1, |r| r.every);
     let detail = opts.record.is_some_and(|r| r.detail);
@@ -359,6 +364,7 @@ pub fn simulate<P: PhysicsModel>(
         contact_work_j: ledger.contact_work_j,
         passive_work_j: ledger.passive_work_j,
         mechanical_energy_j: [e0, sim.mechanical_energy()],
+        elastic_energy_j: [elastic0, sim.elastic_energy()],
         non_foot_contact: touch,
         foot_events: swing,
         foot_slip_m: slip,

@@ -150,6 +150,56 @@ fn mechanical_energy_balance() {
 }
 
 #[test]
+fn elastic_energy_closes_the_balance_of_ce_work() {
+    // The CE's own work (Σ −FCE·VCE·h) and the contact work change kinetic +
+    // gravitational + elastic (joint limits + tendons) energy, up to the joint-limit
+    // damping (0.01 N·m·s/rad, negligible): the elastic store is what the musculotendon
+    // and passive works differ by. Both integrators are first order, so the error is
+    // stated on the work turned over and must shrink with dt; and the elastic store must
+    // change over the run (it is not a constant).
+    let set = GaitModel::shipped_muscles().unwrap();
+    let err_at = |dt: f64| {
+        let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
+            .unwrap();
+        let o = simulate(
+            &m,
+            &example(),
+            &SimOptions {
+                duration_s: Some(0.4),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let de = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
+        let de_elastic = o.elastic_energy_j[1] - o.elastic_energy_j[0];
+        let ce: f64 = o.ledger.muscles.iter().map(|l| l.ce_work_j).sum();
+        let turnover: f64 = o
+            .ledger
+            .muscles
+            .iter()
+            .map(|l| l.ce_work_j.abs())
+            .sum::<f64>()
+            + o.contact_work_j.abs()
+            + o.passive_work_j.abs();
+        let err = (de + de_elastic - (ce + o.contact_work_j)).abs();
+        println!(
+            "dt {dt}: dE = {de:.3} J, dE_elastic = {de_elastic:.3} J, CE work {ce:.3} J, contact {:.3} J: |error| {err:.3} J ({:.2} % of {turnover:.1} J)",
+            o.contact_work_j,
+            100.0 * err / turnover
+        );
+        assert!(de_elastic.abs() > 0.1, "{de_elastic}");
+        err / turnover
+    };
+    let (e1, e2, e05) = (err_at(1e-3), err_at(2e-3), err_at(0.5e-3));
+    assert!(e1 <= 0.03, "1 ms: {e1}");
+    assert!(e2 <= 0.05, "2 ms: {e2}");
+    assert!(
+        e05 < e1 && e1 < e2,
+        "error must shrink with dt: {e05} {e1} {e2}"
+    );
+}
+
+#[test]
 fn momentum_balance_with_contact_and_gravity_only() {
     // Muscles and passive moments are internal: ∫ΣF_contact dt − M·g·T·ẑ = Δ(M·v_com).
     let m = model();

@@ -25,8 +25,9 @@
 //!   below `C_FALL` as `C_FALL·(1 − exp(−raw/C_FALL))` (monotone, ≈ raw for raw ≪ C_FALL).
 //!   `P` is the mean squared scaled periodicity error ([`periodicity`]), `CoT` the
 //!   whole-body metabolic energy per kg and metre (UMB03 with S = 1.5), and `B` the
-//!   mechanical energy (kinetic + potential) the step lost between its start and its end,
-//!   charged at muscle efficiency η = 0.25 per kg and metre: `max(0, −ΔE_mech)/(η·m·d)`.
+//!   mechanical energy (kinetic + potential, plus the elastic energy of the joint limits
+//!   and tendons) the step lost between its start and its end, charged at muscle
+//!   efficiency η = 0.25 per kg and metre: `max(0, −ΔE_mech)/(η·m·d)`.
 //!   `B` is zero for a periodic step; without it the optimiser finds steps that end lower
 //!   and slower than they began and "walk on credit" (measured: −28 J per step, worth
 //!   ≈ 0.6 J/(kg·m) at η = 0.25, with P ≈ 1). It is an addition to the paper's objective,
@@ -381,6 +382,9 @@ pub struct StepSummary {
     /// Skeleton mechanical energy (kinetic + gravitational) at the end minus at the start,
     /// J (negative: the step borrowed energy from its initial state).
     pub mechanical_energy_change_j: f64,
+    /// Elastic energy (joint limits + tendons) at the end minus at the start, J.
+    #[serde(default)]
+    pub elastic_energy_change_j: f64,
     /// How much earlier than the step's end the swing foot touched down, s (0: at the end;
     /// the step duration if it never left the ground).
     #[serde(default)]
@@ -707,7 +711,11 @@ impl WalkProblem {
             o.metabolic_energy_j / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
         // Mechanical energy the step took from its initial state, charged at muscle
         // efficiency, per kg and metre (a non-periodic step must not walk on credit).
-        let d_mech = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
+        // (skeleton kinetic + potential, and the elastic energy of joint limits and
+        // tendons: a step that starts with a knee wound 3° into its limit spring took
+        // 12.7 J from it, measured, while its kinetic + potential energy balanced)
+        let d_mech = o.mechanical_energy_j[1] - o.mechanical_energy_j[0]
+            + (o.elastic_energy_j[1] - o.elastic_energy_j[0]);
         let borrowed = (-d_mech).max(0.0)
             / s.borrowed_energy_efficiency
             / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
@@ -733,6 +741,7 @@ impl WalkProblem {
                 .as_ref()
                 .map(|g| (g.site.clone(), g.time_s)),
             mechanical_energy_change_j: o.mechanical_energy_j[1] - o.mechanical_energy_j[0],
+            elastic_energy_change_j: o.elastic_energy_j[1] - o.elastic_energy_j[0],
             touchdown_before_end_s,
             heel_strike_s,
             foot_slip_m: o.foot_slip_m,
