@@ -807,6 +807,22 @@ impl CostFunction for WalkProblem {
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
         Ok(self.evaluate(u).cost)
     }
+
+    /// The population in parallel, one rayon task per evaluation (argmin's default splits
+    /// the population into halves and balances only by stealing halves of what is left;
+    /// walking evaluations differ several-fold in length, as falls stop early). Results in
+    /// population order, so the same at any thread count.
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + Sync,
+    {
+        use rayon::prelude::*;
+        params
+            .par_iter()
+            .with_max_len(1)
+            .map(|u| self.cost(u.borrow()))
+            .collect()
+    }
 }
 
 /// Pearson correlation of the simulated hip, knee and ankle angles over the step with
