@@ -161,6 +161,15 @@ fn section(
         ),
         Row::info(
             e,
+            "periodicity error, scaled (metab-optimise's bar: at most 1)",
+            "periodic (bilateral symmetry)",
+            "-",
+            p.scaled_ms,
+            "",
+        )
+        .target(Band::new(0.0, 1.0)),
+        Row::info(
+            e,
             "periodicity: trunk and joint angles, end vs mirrored start (RMS)",
             "periodic (bilateral symmetry)",
             "-",
