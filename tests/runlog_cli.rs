@@ -503,8 +503,14 @@ fn a_killed_run_leaves_the_earlier_log_whole() {
     let out = metab(&["replay", s(&partial)]);
     assert_no_panic(&out);
     assert_eq!(out.status.code(), Some(2));
+    // Killed at once, the file may not even hold the MCAP header yet (seen on a loaded
+    // CI machine); killed later, it holds the metadata but no state messages. Either way
+    // the error says which.
     let err = text(&out.stderr);
-    assert!(err.contains("no /joint_state messages"), "{err}");
+    assert!(
+        err.contains("no /joint_state messages") || err.contains("not an MCAP file"),
+        "{err}"
+    );
 }
 
 #[test]
