@@ -567,7 +567,14 @@ fn reproduce_walks_a_given_gait_logs_it_and_reports_it() {
         .find(|s| s["id"] == "walk")
         .expect("walking section");
     let rows = walk["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 7);
+    // the periodicity bar is a target row, with the scaled error the optimiser reports
+    let per = &rows[3];
+    assert_eq!(
+        (per["target"]["lo"].as_f64(), per["target"]["hi"].as_f64()),
+        (Some(0.0), Some(1.0))
+    );
+    assert!(per["ours"].as_f64().is_some_and(|x| x >= 0.0));
     let rate = &rows[0];
     assert_eq!(rate["paper"], "4.4");
     assert_eq!(
