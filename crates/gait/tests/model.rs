@@ -107,25 +107,26 @@ fn example() -> StepParams {
     StepParams::from_path(EXAMPLE).unwrap()
 }
 
+/// The example excitations for 0.4 s (two heel strikes) at timestep `dt`.
+fn example_run(dt: f64) -> metab_gait::Outcome {
+    let set = GaitModel::shipped_muscles().unwrap();
+    let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
+        .unwrap();
+    let opts = SimOptions {
+        duration_s: Some(0.4),
+        ..Default::default()
+    };
+    simulate(&m, &example(), &opts).unwrap()
+}
+
 #[test]
 fn mechanical_energy_balance() {
     // Work of muscles (Σ F·(−ΔLMTU)), contact and passive moments = Δ(kinetic + gravity).
     // Semi-implicit Euler conserves this only to O(h), so the error is stated relative to
     // the work turned over (Σ|W|) over 0.4 s with two heel strikes: ≤ 1.5 % at dt = 1 ms,
     // ≤ 3 % at dt = 2 ms, and it must shrink with dt (first order).
-    let set = GaitModel::shipped_muscles().unwrap();
     let err_at = |dt: f64| {
-        let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
-            .unwrap();
-        let o = simulate(
-            &m,
-            &example(),
-            &SimOptions {
-                duration_s: Some(0.4),
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let o = example_run(dt);
         let de = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
         let w = o.muscle_work_j + o.contact_work_j + o.passive_work_j;
         let turnover: f64 = o
@@ -157,19 +158,8 @@ fn elastic_energy_closes_the_balance_of_ce_work() {
     // and passive works differ by. Both integrators are first order, so the error is
     // stated on the work turned over and must shrink with dt; and the elastic store must
     // change over the run (it is not a constant).
-    let set = GaitModel::shipped_muscles().unwrap();
     let err_at = |dt: f64| {
-        let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
-            .unwrap();
-        let o = simulate(
-            &m,
-            &example(),
-            &SimOptions {
-                duration_s: Some(0.4),
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let o = example_run(dt);
         let de = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
         let de_elastic = o.elastic_energy_j[1] - o.elastic_energy_j[0];
         let ce: f64 = o.ledger.muscles.iter().map(|l| l.ce_work_j).sum();
