@@ -707,18 +707,16 @@ impl WalkProblem {
         let target_d = s.target_speed_m_per_s * t;
         // CoT with the distance floored at 30 % of the target (SCONE floors it at 1 m):
         // a step that stands still must not look free.
-        let cot_eff =
-            o.metabolic_energy_j / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
+        let kg_m = self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d);
+        let cot_eff = o.metabolic_energy_j / kg_m;
         // Mechanical energy the step took from its initial state, charged at muscle
-        // efficiency, per kg and metre (a non-periodic step must not walk on credit).
-        // (skeleton kinetic + potential, and the elastic energy of joint limits and
-        // tendons: a step that starts with a knee wound 3° into its limit spring took
-        // 12.7 J from it, measured, while its kinetic + potential energy balanced)
+        // efficiency, per kg and metre (a non-periodic step must not walk on credit):
+        // skeleton kinetic + potential, and the elastic energy of joint limits and tendons
+        // (a step that started with a knee wound 3° into its limit spring took 9.5 J from
+        // the elastic stores, measured, while its kinetic + potential energy balanced).
         let d_mech = o.mechanical_energy_j[1] - o.mechanical_energy_j[0]
             + (o.elastic_energy_j[1] - o.elastic_energy_j[0]);
-        let borrowed = (-d_mech).max(0.0)
-            / s.borrowed_energy_efficiency
-            / (self.model.body_mass_kg() * o.distance_m.max(0.3 * target_d));
+        let borrowed = (-d_mech).max(0.0) / s.borrowed_energy_efficiency / kg_m;
         let touchdown_before_end_s = match (o.foot_events.liftoff_s, o.foot_events.touchdown_s) {
             (None, _) => t,
             (Some(_), Some(td)) => (t - td).max(0.0),
