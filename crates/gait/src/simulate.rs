@@ -214,6 +214,55 @@ pub struct FootEvents {
     pub touchdown_s: Option<f64>,
 }
 
+/// Follows the feet over a run: [`FootEvents`] of the first step and the foot slip.
+struct FootTracker {
+    events: FootEvents,
+    /// The left foot has borne weight (the double support that opens the step).
+    left_loaded_once: bool,
+    slip_m: f64,
+    /// Horizontal positions of the four heel/toe points after the last step, m.
+    x: [f64; 4],
+}
+
+impl FootTracker {
+    fn new(x: [f64; 4]) -> Self {
+        FootTracker {
+            events: FootEvents::default(),
+            left_loaded_once: false,
+            slip_m: 0.0,
+            x,
+        }
+    }
+
+    /// One step taken, ending at `t`: its ground forces `[x, z]` per point (heel_r, toe_r,
+    /// heel_l, toe_l) and the points' horizontal positions; `first_step` while `t` is
+    /// within the first step.
+    fn observe(&mut self, t: f64, first_step: bool, force: &[[f64; 2]; 4], x: &[f64; 4]) {
+        for k in 0..4 {
+            if force[k][1] > POINT_LOADED_N {
+                self.slip_m += (x[k] - self.x[k]).abs();
+            }
+        }
+        self.x = *x;
+        if !first_step {
+            return;
+        }
+        let e = &mut self.events;
+        if e.heel_strike_s.is_none() && force[0][1] + force[1][1] >= FOOT_CONTACT_FORCE_N {
+            e.heel_strike_s = Some(t);
+        }
+        if e.touchdown_s.is_none() {
+            let loaded = force[2][1] + force[3][1] >= FOOT_CONTACT_FORCE_N;
+            match (e.liftoff_s, self.left_loaded_once) {
+                (None, false) => self.left_loaded_once = loaded,
+                (None, true) if !loaded => e.liftoff_s = Some(t),
+                (Some(_), _) if loaded => e.touchdown_s = Some(t),
+                _ => {}
+            }
+        }
+    }
+}
+
 /// Simulates `params` on `model`: initial state (Winter at right heel strike unless given),
 /// the block excitations, for one step or `opts.duration_s`.
 ///
@@ -248,10 +297,7 @@ pub fn simulate<P: PhysicsModel>(
     let mut fell = None;
     let (mut unconverged, mut max_it) = (0, 0);
     let mut steps = 0;
-    let mut swing = FootEvents::default();
-    let mut left_loaded_once = false;
-    let mut slip = 0.0;
-    let mut foot_x: [f64; 4] = std::array::from_fn(|k| sim.body().site(k)[0]);
+    let mut feet = FootTracker::new(std::array::from_fn(|k| sim.body().site(k)[0]));
     for n in 0..n_steps {
         let t = n as f64 * h;
         stim_at(
@@ -290,29 +336,13 @@ pub fn simulate<P: PhysicsModel>(
                 record_detail(model, &sim, energy_before, tr);
             }
         }
-        for (k, x) in foot_x.iter_mut().enumerate() {
-            let x1 = sim.body().site(k)[0];
-            if rep.contact_force_n[k][1] > POINT_LOADED_N {
-                slip += (x1 - *x).abs();
-            }
-            *x = x1;
-        }
-        if swing.heel_strike_s.is_none()
-            && sim.time() <= params.step_duration_s
-            && rep.contact_force_n[0][1] + rep.contact_force_n[1][1] >= FOOT_CONTACT_FORCE_N
-        {
-            swing.heel_strike_s = Some(sim.time());
-        }
-        if swing.touchdown_s.is_none() && sim.time() <= params.step_duration_s {
-            let loaded =
-                rep.contact_force_n[2][1] + rep.contact_force_n[3][1] >= FOOT_CONTACT_FORCE_N;
-            match (swing.liftoff_s, left_loaded_once) {
-                (None, false) => left_loaded_once = loaded,
-                (None, true) if !loaded => swing.liftoff_s = Some(sim.time()),
-                (Some(_), _) if loaded => swing.touchdown_s = Some(sim.time()),
-                _ => {}
-            }
-        }
+        let sites: [f64; 4] = std::array::from_fn(|k| sim.body().site(k)[0]);
+        feet.observe(
+            sim.time(),
+            sim.time() <= params.step_duration_s,
+            &rep.contact_force_n,
+            &sites,
+        );
         if touch.is_none() {
             for s in FIRST_NON_FOOT_SITE..SITES.len() {
                 if sim.body().site(s)[1] < opts.non_foot_margin_m {
@@ -366,8 +396,8 @@ pub fn simulate<P: PhysicsModel>(
         mechanical_energy_j: [e0, sim.mechanical_energy()],
         elastic_energy_j: [elastic0, sim.elastic_energy()],
         non_foot_contact: touch,
-        foot_events: swing,
-        foot_slip_m: slip,
+        foot_events: feet.events,
+        foot_slip_m: feet.slip_m,
         fell_at_s: fell,
         steps,
         contact_unconverged_steps: unconverged,
