@@ -75,17 +75,20 @@ impl BlockExcitation {
     }
 
     /// STIM at time `t_s` within the step, with `floor` outside the blocks.
+    ///
+    /// Written as selects (the last block that has begun, then the floor outside
+    /// `[t0, t3)`), which compile without branches: a simulation asks every muscle every
+    /// step, and the switching times make the branches unpredictable.
     #[inline]
     pub fn stim(&self, t_s: f64, floor: f64) -> f64 {
-        let t = &self.times_s;
-        if t_s < t[0] || t_s >= t[3] {
-            floor
-        } else if t_s < t[1] {
-            self.amplitudes[0]
-        } else if t_s < t[2] {
-            self.amplitudes[1]
+        let (t, a) = (&self.times_s, &self.amplitudes);
+        let block = if t_s >= t[2] { a[2] } else { a[1] };
+        let block = if t_s >= t[1] { block } else { a[0] };
+        let inside = t_s >= t[0] && t_s < t[3];
+        if inside {
+            block
         } else {
-            self.amplitudes[2]
+            floor
         }
     }
 }
