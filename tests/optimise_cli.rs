@@ -20,11 +20,16 @@ fn short_run(out: &std::path::Path, extra: &[&str]) -> serde_json::Value {
 fn a_tracking_stage_feeds_a_cot_run_through_init() {
     let dir = temp_dir("optimise-cli", "stages");
     let track = dir.join("track");
-    let run = short_run(&track, &["--objective", "track-winter"]);
+    let run = short_run(
+        &track,
+        &["--objective", "track-winter", "--diagonal-generations", "1"],
+    );
+    assert_eq!(run["spec"]["diagonal_generations"], 1);
     assert_eq!(run["spec"]["settings"]["objective"], "track_winter");
     let best = track.join("best.json");
     let run = short_run(&dir.join("cot"), &["--init", best.to_str().unwrap()]);
     assert_eq!(run["spec"]["settings"]["objective"], "cot");
+    assert_eq!(run["spec"]["diagonal_generations"], u64::MAX);
     // the start is recorded in the run, so --resume needs nothing else
     let init: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&best).unwrap()).unwrap();
@@ -48,7 +53,7 @@ fn bad_problem_options_are_clear_errors() {
     let narrow = dir.join("narrow.json");
     std::fs::write(&narrow, r#"{"step_duration_range_s": [0.60, 0.65]}"#).unwrap();
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--settings", "/nonexistent.json"], "--settings"),
         (
             &["--settings", reversed.to_str().unwrap()],
@@ -57,6 +62,10 @@ fn bad_problem_options_are_clear_errors() {
         (&["--settings", unknown.to_str().unwrap()], "step_duration"),
         (&["--objective", "fastest"], "expected cot or track-winter"),
         (&["--init", "/nonexistent.json"], "--init"),
+        (
+            &["--diagonal-generations", "some"],
+            "expected a number of generations or \"all\"",
+        ),
         // the example's 0.55 s step lies outside [0.60, 0.65]
         (
             &["--settings", narrow.to_str().unwrap(), "--init", example],

@@ -49,6 +49,11 @@ pub struct OptimiseArgs {
     /// Population size (CMA-ES λ, PSO particles) [default: 4 + ⌊3 ln n⌋, even].
     #[arg(long)]
     popsize: Option<usize>,
+    /// CMA-ES: run the first N generations as separable CMA-ES (diagonal covariance, which
+    /// learns the 130 coordinate scales fast), then adapt the full covariance (which can
+    /// follow a curved valley); "all" stays separable [default: all].
+    #[arg(long, value_name = "N|all")]
+    diagonal_generations: Option<String>,
     /// Problem settings as JSON (any subset of the fields of `WalkSettings`: step duration
     /// range, initial-state ranges, cost weights, fall height, ...; see the metab-optimise
     /// docs). Fields not given keep their defaults; --speed, when given, wins over the
@@ -139,6 +144,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             || a.solver.is_some()
             || a.sigma0.is_some()
             || a.popsize.is_some()
+            || a.diagonal_generations.is_some()
             || a.settings.is_some()
             || a.objective.is_some()
             || a.init.is_some()
@@ -159,6 +165,16 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             spec.sigma0 = s;
         }
         spec.popsize = a.popsize;
+        if let Some(g) = &a.diagonal_generations {
+            spec.diagonal_generations = match g.as_str() {
+                "all" => u64::MAX,
+                n => n.parse().with_context(|| {
+                    format!(
+                        "--diagonal-generations {n}: expected a number of generations or \"all\""
+                    )
+                })?,
+            };
+        }
         if let Some(path) = &a.settings {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("--settings: reading {}", path.display()))?;
