@@ -112,6 +112,11 @@ struct SimulateSummary<'a> {
     foot_slip_m: f64,
     contact_work_j: f64,
     muscle_work_j: f64,
+    /// Start and end of the stores a step can borrow from, J: skeleton kinetic +
+    /// gravitational, joint limits + tendons, the ground under the feet.
+    mechanical_energy_j: [f64; 2],
+    elastic_energy_j: [f64; 2],
+    ground_energy_j: [f64; 2],
     muscles: &'a [metab_gait::MuscleEnergyReport],
     final_state: &'a metab_gait::GaitState,
 }
@@ -170,6 +175,9 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             foot_slip_m: o.foot_slip_m,
             contact_work_j: o.contact_work_j,
             muscle_work_j: o.muscle_work_j,
+            mechanical_energy_j: o.mechanical_energy_j,
+            elastic_energy_j: o.elastic_energy_j,
+            ground_energy_j: o.ground_energy_j,
             muscles: &o.muscles,
             final_state: &o.final_state,
         };
@@ -237,6 +245,14 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         out,
         "  work on the skeleton     muscles {:+.2} J, ground contact {:+.2} J",
         o.muscle_work_j, o.contact_work_j
+    )?;
+    let change = |e: [f64; 2]| e[1] - e[0];
+    writeln!(
+        out,
+        "  change of stores        kinetic + gravity {:+.2} J, joint limits + tendons {:+.2} J, ground under the feet {:+.2} J",
+        change(o.mechanical_energy_j),
+        change(o.elastic_energy_j),
+        change(o.ground_energy_j)
     )?;
     writeln!(out, "  muscle energy (J): ")?;
     for m in &o.muscles {

@@ -93,6 +93,17 @@ impl ContactParams {
             ],
         }
     }
+
+    /// Elastic energy stored in the ground under one contact point at height `y` (m, + above
+    /// the ground), J: the potential of the normal law's spring part `kc·d³ − k_lin·y`,
+    /// `U = kc·d⁴/4 + k_lin·y²/2` (so `−dU/dy` is that force; the damping factor
+    /// `1 − cc·ẏ` and the friction only dissipate). With the default constants a point
+    /// 2 cm deep (half the body weight on it, 370 N) stores 2 J, one 3 cm deep 10 J.
+    #[inline]
+    pub fn potential(&self, y: f64) -> f64 {
+        let d = if y < 0.0 { -y } else { 0.0 };
+        0.25 * self.kc * d * d * d * d + 0.5 * self.k_linear * y * y
+    }
 }
 
 /// Largest number of contact points handled by [`solve_implicit`] (two per foot).
@@ -308,6 +319,26 @@ fn gauss_solve<const N: usize>(a: &mut [f64; MAXN * MAXN], b: &mut [f64; MAXN]) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn potential_is_the_spring_part_of_the_normal_law() {
+        // −dU/dy equals the force at rest (central differences), on both sides of the ground
+        let p = ContactParams::default();
+        for y in [-0.03, -0.02, -0.005, 0.0005, 0.02] {
+            let e = 1e-7;
+            let slope = -(p.potential(y + e) - p.potential(y - e)) / (2.0 * e);
+            let f = p.point_force(y, 0.0, 0.0).fy;
+            assert!(
+                (slope - f).abs() <= 1e-6 * f.abs().max(1.0),
+                "y {y}: {slope} vs {f}"
+            );
+        }
+        assert_eq!(p.potential(0.0), 0.0);
+        // 3 cm deep: kc·d⁴/4 = 10.1 J (+ 0.45 mJ of the linear term)
+        assert!(
+            (p.potential(-0.03) - (0.25 * 5e7 * 0.03f64.powi(4) + 0.5 * 0.03 * 0.03)).abs() < 1e-12
+        );
+    }
 
     #[test]
     fn law_matches_ackermann_form() {

@@ -292,6 +292,21 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
         model.options().passive.potential(q) + tendons
     }
 
+    /// Elastic energy stored in the ground under the four heel/toe points, J
+    /// ([`crate::contact::ContactParams::potential`]), with the explicit contact law; 0 with
+    /// MuJoCo's own contacts (whose soft-constraint energy MuJoCo 2.2 does not report).
+    /// Like [`Self::elastic_energy`], a store a step can borrow from: a step that starts
+    /// with its stance foot pressed 3 cm into the ground has 20 J to spend.
+    pub fn ground_energy(&self) -> f64 {
+        let opts = self.model.options();
+        if opts.contact_kind != ContactKind::Explicit {
+            return 0.0;
+        }
+        (0..4)
+            .map(|k| opts.contact.potential(self.body.site(k)[1]))
+            .sum()
+    }
+
     /// Whole-body centre of mass `[x, z]`, m.
     pub fn com(&self) -> [f64; 2] {
         planar::whole_body_com(&self.body.frames(), self.model.physics().inertia())

@@ -117,6 +117,11 @@ pub struct Outcome {
     /// ([`GaitSim::elastic_energy`]).
     #[serde(default)]
     pub elastic_energy_j: [f64; 2],
+    /// Elastic energy stored in the ground under the heel/toe points at start and end, J
+    /// ([`GaitSim::ground_energy`]). The contact work is the release of this store plus
+    /// the (negative) work of the ground's damping and friction.
+    #[serde(default)]
+    pub ground_energy_j: [f64; 2],
     /// First touch of the ground by anything but the feet, if any.
     pub non_foot_contact: Option<GroundTouch>,
     /// Right heel strike, left toe-off and touchdown in the first step.
@@ -289,6 +294,7 @@ pub fn simulate<P: PhysicsModel>(
     let com0 = sim.com();
     let e0 = sim.mechanical_energy();
     let elastic0 = sim.elastic_energy();
+    let ground0 = sim.ground_energy();
     let mut traj = opts.record.map(|_| Trajectory::default());
     let every = opts.record.map_or(1, |r| r.every);
     let detail = opts.record.is_some_and(|r| r.detail);
@@ -395,6 +401,7 @@ pub fn simulate<P: PhysicsModel>(
         passive_work_j: ledger.passive_work_j,
         mechanical_energy_j: [e0, sim.mechanical_energy()],
         elastic_energy_j: [elastic0, sim.elastic_energy()],
+        ground_energy_j: [ground0, sim.ground_energy()],
         non_foot_contact: touch,
         foot_events: feet.events,
         foot_slip_m: feet.slip_m,

@@ -189,6 +189,64 @@ fn elastic_energy_closes_the_balance_of_ce_work() {
     );
 }
 
+/// The example excitations for `duration` s at timestep `dt` with the given contact
+/// damping and friction.
+fn example_run_with_ground(dt: f64, duration: f64, cc: f64, mu: f64) -> metab_gait::Outcome {
+    let set = GaitModel::shipped_muscles().unwrap();
+    let mut o = GaitOptions::default();
+    o.contact.cc = cc;
+    o.contact.mu = mu;
+    let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, o, dt).unwrap();
+    let opts = SimOptions {
+        duration_s: Some(duration),
+        stop_on_fall: false,
+        ..Default::default()
+    };
+    simulate(&m, &example(), &opts).unwrap()
+}
+
+#[test]
+fn contact_work_is_the_ground_springs_release_plus_losses() {
+    /// The lossless run: 0.1 s, in which the feet (sliding freely at μ = 0) are driven
+    /// 18 J into the ground spring.
+    const LOSSLESS_S: f64 = 0.1;
+    // The contact work is what the ground's spring gives back (−ΔU, U = Σ kc·d⁴/4 + ...)
+    // plus the work of its damping and friction, which can only take energy. So on the
+    // example (two heel strikes in 0.4 s) W_contact + ΔU ≤ 0 at every timestep, and with
+    // damping and friction off (cc = 0, μ = 0) the ground is a spring: W_contact = −ΔU up
+    // to the first-order integration error, stated on the ground energy turned over and
+    // shrinking with dt.
+    for dt in [0.5e-3, 1e-3, 2e-3] {
+        let o = example_run_with_ground(dt, 0.4, 0.85, 1.0);
+        let du = o.ground_energy_j[1] - o.ground_energy_j[0];
+        println!(
+            "dt {dt}: contact work {:.3} J, ΔU_ground {du:.3} J, losses {:.3} J",
+            o.contact_work_j,
+            o.contact_work_j + du
+        );
+        assert!(o.contact_work_j + du < 0.0, "dt {dt}");
+    }
+    let err_at = |dt: f64| {
+        let o = example_run_with_ground(dt, LOSSLESS_S, 0.0, 0.0);
+        let du = o.ground_energy_j[1] - o.ground_energy_j[0];
+        let turnover = o.ground_energy_j[0].max(o.ground_energy_j[1]).max(1.0);
+        let err = (o.contact_work_j + du).abs();
+        println!(
+            "lossless ground, dt {dt}: contact work {:.4} J, ΔU {du:.4} J (U {:.3} → {:.3} J): |error| {err:.4} J",
+            o.contact_work_j, o.ground_energy_j[0], o.ground_energy_j[1]
+        );
+        assert!(du > 10.0, "the store must fill: {du}");
+        err / turnover
+    };
+    let (e05, e1, e2) = (err_at(0.5e-3), err_at(1e-3), err_at(2e-3));
+    assert!(e1 <= 0.05, "1 ms: {e1}");
+    assert!(e2 <= 0.08, "2 ms: {e2}");
+    assert!(
+        e05 < e1 && e1 < e2,
+        "error must shrink with dt: {e05} {e1} {e2}"
+    );
+}
+
 #[test]
 fn momentum_balance_with_contact_and_gravity_only() {
     // Muscles and passive moments are internal: ∫ΣF_contact dt − M·g·T·ẑ = Δ(M·v_com).

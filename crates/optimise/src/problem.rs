@@ -25,9 +25,9 @@
 //!   below `C_FALL` as `C_FALL·(1 − exp(−raw/C_FALL))` (monotone, ≈ raw for raw ≪ C_FALL).
 //!   `P` is the mean squared scaled periodicity error ([`periodicity`]), `CoT` the
 //!   whole-body metabolic energy per kg and metre (UMB03 with S = 1.5), and `B` the
-//!   mechanical energy (kinetic + potential, plus the elastic energy of the joint limits
-//!   and tendons) the step lost between its start and its end, charged at muscle
-//!   efficiency η = 0.25 per kg and metre: `max(0, −ΔE_mech)/(η·m·d)`.
+//!   mechanical energy (kinetic + potential, plus the elastic energy of the joint limits,
+//!   the tendons and the ground under the feet) the step lost between its start and its
+//!   end, charged at muscle efficiency η = 0.25 per kg and metre: `max(0, −ΔE_mech)/(η·m·d)`.
 //!   `B` is zero for a periodic step; without it the optimiser finds steps that end lower
 //!   and slower than they began and "walk on credit" (measured: −28 J per step, worth
 //!   ≈ 0.6 J/(kg·m) at η = 0.25, with P ≈ 1). It is an addition to the paper's objective,
@@ -385,6 +385,10 @@ pub struct StepSummary {
     /// Elastic energy (joint limits + tendons) at the end minus at the start, J.
     #[serde(default)]
     pub elastic_energy_change_j: f64,
+    /// Elastic energy stored in the ground under the feet at the end minus at the start, J
+    /// ([`Outcome::ground_energy_j`]).
+    #[serde(default)]
+    pub ground_energy_change_j: f64,
     /// How much earlier than the step's end the swing foot touched down, s (0: at the end;
     /// the step duration if it never left the ground).
     #[serde(default)]
@@ -713,9 +717,13 @@ impl WalkProblem {
         // efficiency, per kg and metre (a non-periodic step must not walk on credit):
         // skeleton kinetic + potential, and the elastic energy of joint limits and tendons
         // (a step that started with a knee wound 3° into its limit spring took 9.5 J from
-        // the elastic stores, measured, while its kinetic + potential energy balanced).
+        // the elastic stores, measured, while its kinetic + potential energy balanced), and
+        // the ground's spring under the feet (the step shipped before 2026-12-13 started
+        // with its stance foot pressed 3 cm into the ground, 21 J stored against 2 J at
+        // its end, measured: a launch the other terms did not see).
         let d_mech = o.mechanical_energy_j[1] - o.mechanical_energy_j[0]
-            + (o.elastic_energy_j[1] - o.elastic_energy_j[0]);
+            + (o.elastic_energy_j[1] - o.elastic_energy_j[0])
+            + (o.ground_energy_j[1] - o.ground_energy_j[0]);
         let borrowed = (-d_mech).max(0.0) / s.borrowed_energy_efficiency / kg_m;
         let touchdown_before_end_s = match (o.foot_events.liftoff_s, o.foot_events.touchdown_s) {
             (None, _) => t,
@@ -740,6 +748,7 @@ impl WalkProblem {
                 .map(|g| (g.site.clone(), g.time_s)),
             mechanical_energy_change_j: o.mechanical_energy_j[1] - o.mechanical_energy_j[0],
             elastic_energy_change_j: o.elastic_energy_j[1] - o.elastic_energy_j[0],
+            ground_energy_change_j: o.ground_energy_j[1] - o.ground_energy_j[0],
             touchdown_before_end_s,
             heel_strike_s,
             foot_slip_m: o.foot_slip_m,
