@@ -22,14 +22,23 @@ fn a_tracking_stage_feeds_a_cot_run_through_init() {
     let track = dir.join("track");
     let run = short_run(
         &track,
-        &["--objective", "track-winter", "--diagonal-generations", "1"],
+        &[
+            "--objective",
+            "track-winter",
+            "--diagonal-generations",
+            "1",
+            "--restarts",
+            "3",
+        ],
     );
+    assert_eq!(run["spec"]["restarts"], 3);
     assert_eq!(run["spec"]["diagonal_generations"], 1);
     assert_eq!(run["spec"]["settings"]["objective"], "track_winter");
     let best = track.join("best.json");
     let run = short_run(&dir.join("cot"), &["--init", best.to_str().unwrap()]);
     assert_eq!(run["spec"]["settings"]["objective"], "cot");
     assert_eq!(run["spec"]["diagonal_generations"], u64::MAX);
+    assert_eq!(run["spec"]["restarts"], 0);
     // the start is recorded in the run, so --resume needs nothing else
     let init: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&best).unwrap()).unwrap();
@@ -53,7 +62,7 @@ fn bad_problem_options_are_clear_errors() {
     let narrow = dir.join("narrow.json");
     std::fs::write(&narrow, r#"{"step_duration_range_s": [0.60, 0.65]}"#).unwrap();
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["--settings", "/nonexistent.json"], "--settings"),
         (
             &["--settings", reversed.to_str().unwrap()],
@@ -62,6 +71,10 @@ fn bad_problem_options_are_clear_errors() {
         (&["--settings", unknown.to_str().unwrap()], "step_duration"),
         (&["--objective", "fastest"], "expected cot or track-winter"),
         (&["--init", "/nonexistent.json"], "--init"),
+        (
+            &["--solver", "pso", "--restarts", "2"],
+            "--restarts applies to --solver cmaes",
+        ),
         (
             &["--diagonal-generations", "some"],
             "expected a number of generations or \"all\"",

@@ -54,6 +54,11 @@ pub struct OptimiseArgs {
     /// follow a curved valley); "all" stays separable [default: all].
     #[arg(long, value_name = "N|all")]
     diagonal_generations: Option<String>,
+    /// CMA-ES: IPOP restarts. When a search stops by itself (stagnation, flat costs) before
+    /// the budget is used, start again from the start point with twice the population, at
+    /// most N times; the best step over all restarts is kept [default: 0].
+    #[arg(long, value_name = "N")]
+    restarts: Option<u32>,
     /// Problem settings as JSON (any subset of the fields of `WalkSettings`: step duration
     /// range, initial-state ranges, cost weights, fall height, ...; see the metab-optimise
     /// docs). Fields not given keep their defaults; --speed, when given, wins over the
@@ -145,6 +150,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             || a.sigma0.is_some()
             || a.popsize.is_some()
             || a.diagonal_generations.is_some()
+            || a.restarts.is_some()
             || a.settings.is_some()
             || a.objective.is_some()
             || a.init.is_some()
@@ -165,6 +171,13 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             spec.sigma0 = s;
         }
         spec.popsize = a.popsize;
+        if let Some(r) = a.restarts {
+            anyhow::ensure!(
+                solver == SolverKind::Cmaes || r == 0,
+                "--restarts applies to --solver cmaes"
+            );
+            spec.restarts = r;
+        }
         if let Some(g) = &a.diagonal_generations {
             spec.diagonal_generations = match g.as_str() {
                 "all" => u64::MAX,

@@ -74,6 +74,12 @@ pub struct CmaesConfig {
     /// full covariance. In large dimensions the diagonal learns the coordinate scales about
     /// n/3 times faster. Default 0 (full CMA-ES throughout).
     pub diagonal_generations: u64,
+    /// IPOP restarts (Auger & Hansen 2005): when a run stops on one of its own criteria
+    /// (tolfun, tolx, stagnation, condition) before the budget is used, start again from
+    /// `x0` and σ₀ with twice the population, at most this many times. The best point is
+    /// kept across restarts (argmin's state). Default 0.
+    #[serde(default)]
+    pub restarts: u32,
 }
 
 impl Default for CmaesConfig {
@@ -91,6 +97,7 @@ impl Default for CmaesConfig {
             tol_stagnation: None,
             max_condition: 1e14,
             diagonal_generations: 0,
+            restarts: 0,
         }
     }
 }
@@ -224,6 +231,13 @@ pub struct CmaEs {
     #[serde(skip)]
     last_tick: Option<Instant>,
     stop: Option<CmaesStop>,
+    /// Restarts done (IPOP, [`CmaesConfig::restarts`]).
+    #[serde(default)]
+    restarts_done: u32,
+    /// Generation at which the current restart began (the separable phase and the
+    /// stagnation test count from it).
+    #[serde(default)]
+    restart_generation: u64,
 }
 
 impl CmaEs {
@@ -251,33 +265,7 @@ impl CmaEs {
             Some(b) => b.from_box(&x0)?,
             None => x0.clone(),
         };
-        let (sigma, d0) = match &cfg.initial_std {
-            Some(s) => {
-                if s.len() != n {
-                    return Err(OptimiseError::DimensionMismatch {
-                        what: "initial_std",
-                        expected: n,
-                        got: s.len(),
-                    });
-                }
-                if s.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                    return Err(OptimiseError::InvalidConfig(
-                        "initial_std must be positive and finite".into(),
-                    ));
-                }
-                let rms = (s.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-                (rms, DVector::from_iterator(n, s.iter().map(|v| v / rms)))
-            }
-            None => {
-                if !(cfg.sigma0.is_finite() && cfg.sigma0 > 0.0) {
-                    return Err(OptimiseError::InvalidConfig(format!(
-                        "sigma0 must be positive and finite, got {}",
-                        cfg.sigma0
-                    )));
-                }
-                (cfg.sigma0, DVector::from_element(n, 1.0))
-            }
-        };
+        let (sigma, d0) = initial_distribution(&cfg, n)?;
         let lambda = cfg.popsize.unwrap_or_else(|| default_popsize(n));
         if lambda < 4 {
             return Err(OptimiseError::InvalidConfig(format!(
@@ -311,8 +299,39 @@ impl CmaEs {
             elapsed_s: 0.0,
             last_tick: None,
             stop: None,
+            restarts_done: 0,
+            restart_generation: 0,
             cfg,
         })
+    }
+
+    /// IPOP restart: the initial distribution again (mean `x0`, σ₀, C₀) with twice the
+    /// population; the generation and evaluation counts and the random stream go on.
+    fn restart(&mut self) -> Result<(), OptimiseError> {
+        let n = self.strat.n;
+        let u0 = match &self.cfg.bounds {
+            Some(b) => b.from_box(&self.x0)?,
+            None => self.x0.clone(),
+        };
+        let (sigma, d0) = initial_distribution(&self.cfg, n)?;
+        self.strat = Strategy::new(n, 2 * self.strat.lambda);
+        self.mean = DVector::from_vec(u0);
+        self.sigma = sigma;
+        self.pc = DVector::zeros(n);
+        self.ps = DVector::zeros(n);
+        self.c = DMatrix::from_diagonal(&d0.map(|v| v * v));
+        self.b = DMatrix::identity(n, n);
+        self.d = d0;
+        self.evals_at_eigen = self.evals;
+        self.history.clear();
+        self.restarts_done += 1;
+        self.restart_generation = self.generation;
+        Ok(())
+    }
+
+    /// Restarts done so far (IPOP).
+    pub fn restarts_done(&self) -> u32 {
+        self.restarts_done
     }
 
     /// Problem dimension n.
@@ -527,6 +546,38 @@ impl CmaEs {
     }
 }
 
+/// σ₀ and the axis lengths of C₀ = diag(d0²) of a configuration (see
+/// [`CmaesConfig::sigma0`] and [`CmaesConfig::initial_std`]).
+fn initial_distribution(cfg: &CmaesConfig, n: usize) -> Result<(f64, DVector<f64>), OptimiseError> {
+    Ok(match &cfg.initial_std {
+        Some(s) => {
+            if s.len() != n {
+                return Err(OptimiseError::DimensionMismatch {
+                    what: "initial_std",
+                    expected: n,
+                    got: s.len(),
+                });
+            }
+            if s.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(OptimiseError::InvalidConfig(
+                    "initial_std must be positive and finite".into(),
+                ));
+            }
+            let rms = (s.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            (rms, DVector::from_iterator(n, s.iter().map(|v| v / rms)))
+        }
+        None => {
+            if !(cfg.sigma0.is_finite() && cfg.sigma0 > 0.0) {
+                return Err(OptimiseError::InvalidConfig(format!(
+                    "sigma0 must be positive and finite, got {}",
+                    cfg.sigma0
+                )));
+            }
+            (cfg.sigma0, DVector::from_element(n, 1.0))
+        }
+    })
+}
+
 /// A 53-bit uniform in [0, 1) from 64 random bits.
 fn unit_f64(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -576,7 +627,9 @@ where
         if self.last_tick.is_none() {
             self.tick(); // resumed from a checkpoint: the clock restarts here
         }
-        let diagonal = self.generation < self.cfg.diagonal_generations;
+        // (generations of the current restart)
+        let run_generation = self.generation - self.restart_generation;
+        let diagonal = run_generation < self.cfg.diagonal_generations;
         if !diagonal && self.eigen_due() {
             self.update_eigen()?;
         }
@@ -619,7 +672,7 @@ where
         self.ps
             .axpy((s.cs * (2.0 - s.cs) * s.mueff).sqrt(), &bzw, 1.0);
         let ps_norm = self.ps.norm();
-        let gen1 = (self.generation + 1) as f64;
+        let gen1 = (run_generation + 1) as f64;
         let hsig = ps_norm / (1.0 - (1.0 - s.cs).powf(2.0 * gen1)).sqrt() / s.chi_n
             < 1.4 + 2.0 / (n as f64 + 1.0);
         let hsig_f = if hsig { 1.0 } else { 0.0 };
@@ -692,6 +745,8 @@ where
             "gen_best" => gen_best;
             "gen_median" => gen_median;
             "axis_ratio" => self.axis_ratio();
+            "popsize" => lambda as u64;
+            "restarts" => u64::from(self.restarts_done);
         );
         Ok((
             state.individual(best_x).cost(gen_best).population(xs),
@@ -701,6 +756,14 @@ where
 
     fn terminate(&mut self, _state: &CmaesState) -> TerminationStatus {
         match self.check_stop() {
+            Some(
+                CmaesStop::TolFun | CmaesStop::TolX | CmaesStop::Stagnation | CmaesStop::Condition,
+            ) if self.restarts_done < self.cfg.restarts => match self.restart() {
+                Ok(()) => TerminationStatus::NotTerminated,
+                Err(e) => TerminationStatus::Terminated(TerminationReason::SolverExit(format!(
+                    "restart failed: {e}"
+                ))),
+            },
             Some(stop) => {
                 self.stop = Some(stop);
                 TerminationStatus::Terminated(stop.reason())

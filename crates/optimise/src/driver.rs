@@ -110,6 +110,10 @@ pub struct RunSpec {
     /// throughout vs 5.28 with 2000 separable generations then full covariance; n = 129
     /// is too large for the full covariance to learn within a 10-minute budget).
     pub diagonal_generations: u64,
+    /// CMA-ES IPOP restarts with twice the population when a run stops by itself before
+    /// the budget is used ([`CmaesConfig::restarts`]). Default 0.
+    #[serde(default)]
+    pub restarts: u32,
     /// Step duration of the EMG start, s. Default 0.55.
     pub start_step_s: f64,
     /// EMG start amplitudes `[low, high]`. Default [0.05, 0.35].
@@ -162,6 +166,7 @@ impl RunSpec {
             sigma0: 0.1,
             popsize: None,
             diagonal_generations: u64::MAX,
+            restarts: 0,
             start_step_s: 0.55,
             start_amplitudes: [0.05, 0.35],
             init: None,
@@ -281,6 +286,8 @@ struct Observer<S: ProgressSink> {
     best_summary: Option<StepSummary>,
     evals_base: u64,
     popsize: u64,
+    /// CMA-ES restarts already reported.
+    restarts_seen: u64,
 }
 
 impl<S: ProgressSink> Observer<S> {
@@ -325,6 +332,18 @@ impl<S: ProgressSink> Observe<CmaesState> for Observer<S> {
             .and_then(|v| v.get_uint())
             .unwrap_or_default();
         let sigma = kv.get("sigma").and_then(|v| v.get_float());
+        let restarts = kv
+            .get("restarts")
+            .and_then(|v| v.get_uint())
+            .unwrap_or_default();
+        if restarts > self.restarts_seen {
+            self.restarts_seen = restarts;
+            let lambda = kv.get("popsize").and_then(|v| v.get_uint()).unwrap_or(0);
+            self.sink.message(&format!(
+                "IPOP restart {restarts} after {evals} evaluations: from the start point again with population {lambda} (best so far {:.4})",
+                state.get_best_cost()
+            ));
+        }
         self.record(
             state.get_iter() + 1,
             evals,
@@ -446,6 +465,7 @@ pub fn run_search<S: ProgressSink + 'static>(
         best_summary: None,
         evals_base: 0,
         popsize: 0,
+        restarts_seen: 0,
     };
     let run_err = |e: Error| OptimiseError::Run(format!("{e:#}"));
 
@@ -472,10 +492,13 @@ pub fn run_search<S: ProgressSink + 'static>(
                         // rather than pycma's n-scaled default (≈ 8000 generations at n = 122).
                         tol_stagnation: Some(300),
                         diagonal_generations: spec.diagonal_generations,
+                        restarts: spec.restarts,
                         ..CmaesConfig::default()
                     };
                     (CmaEs::new(x0, cfg)?, CmaesState::new())
                 };
+                let mut observer = observer;
+                observer.restarts_seen = u64::from(solver.restarts_done());
                 let cp = checkpoint.clone();
                 let res = pool
                     .install(|| {

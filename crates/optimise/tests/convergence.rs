@@ -232,3 +232,42 @@ fn separable_phase_learns_axis_parallel_scales_faster() {
         "separable {sep} vs full {full} evaluations"
     );
 }
+
+#[test]
+fn ipop_restarts_keep_the_first_run_and_find_a_better_minimum() {
+    // Rastrigin, n = 10: the default population stops in a local minimum; IPOP restarts
+    // with 2λ, 4λ, ... from the same start. The first run is the no-restart run (same
+    // random stream), so restarting can only improve on it; here it must, clearly.
+    struct Rastrigin;
+    impl CostFunction for Rastrigin {
+        type Param = Vec<f64>;
+        type Output = f64;
+        fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
+            let tau = std::f64::consts::TAU;
+            Ok(x.iter()
+                .map(|v| v * v - 10.0 * (tau * v).cos() + 10.0)
+                .sum())
+        }
+    }
+    let cfg = |restarts: u32| CmaesConfig {
+        sigma0: 2.0,
+        seed: 5,
+        max_evals: Some(60_000),
+        restarts,
+        ..Default::default()
+    };
+    let (_, f1, single) = run(Rastrigin, vec![3.0; 10], cfg(0));
+    let (_, f_ipop, ipop) = run(Rastrigin, vec![3.0; 10], cfg(6));
+    assert_ne!(
+        single.stop_reason(),
+        Some(CmaesStop::MaxEvals),
+        "the single run must stop by itself"
+    );
+    assert!(ipop.restarts_done() >= 2, "{}", ipop.restarts_done());
+    assert_eq!(
+        ipop.popsize(),
+        single.popsize() << ipop.restarts_done(),
+        "each restart doubles λ"
+    );
+    assert!(f_ipop < 0.5 * f1, "IPOP {f_ipop} vs single {f1}");
+}
