@@ -67,4 +67,19 @@ fn shipped_walk_1_2_replays_to_its_provenance_exactly() {
     }
     let slip = sim["foot_slip_m"].as_f64().unwrap();
     assert!(slip <= s.slip_grace_m + 0.005, "foot slip {slip} m");
+    // and it does not walk on stored energy: kinetic + gravitational, joint limits +
+    // tendons and the ground's spring under the feet end (in all) within 1 J of where
+    // they began (the step shipped before 2026-12-13 took 18.9 J, from the ground: its
+    // 3.5 J gain of kinetic + gravitational energy came out of its tendons and joints)
+    let change = |k: &str| {
+        let e = sim[k].as_array().unwrap();
+        e[1].as_f64().unwrap() - e[0].as_f64().unwrap()
+    };
+    let stores =
+        change("mechanical_energy_j") + change("elastic_energy_j") + change("ground_energy_j");
+    assert!(
+        stores >= -1.0,
+        "the step took {:.2} J from its stores",
+        -stores
+    );
 }

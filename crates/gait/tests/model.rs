@@ -103,6 +103,18 @@ fn path_offsets_are_the_reference_l0() {
     }
 }
 
+/// A relative error of a first-order integrator, `err_at(dt)`, is at most `at_1ms` at
+/// 1 ms and `at_2ms` at 2 ms, and shrinks from 2 to 1 to 0.5 ms.
+fn assert_first_order(err_at: &dyn Fn(f64) -> f64, at_1ms: f64, at_2ms: f64) {
+    let (e05, e1, e2) = (err_at(0.5e-3), err_at(1e-3), err_at(2e-3));
+    assert!(e1 <= at_1ms, "1 ms: {e1}");
+    assert!(e2 <= at_2ms, "2 ms: {e2}");
+    assert!(
+        e05 < e1 && e1 < e2,
+        "error must shrink with dt: {e05} {e1} {e2}"
+    );
+}
+
 fn example() -> StepParams {
     StepParams::from_path(EXAMPLE).unwrap()
 }
@@ -141,13 +153,7 @@ fn mechanical_energy_balance() {
         println!("dt {dt}: dE = {de:.3} J, work = {w:.3} J, |error| = {err:.3} J ({:.2} % of turnover {turnover:.1} J)", 100.0 * err / turnover);
         err / turnover
     };
-    let (e1, e2, e05) = (err_at(1e-3), err_at(2e-3), err_at(0.5e-3));
-    assert!(e1 <= 0.015, "1 ms: {e1}");
-    assert!(e2 <= 0.03, "2 ms: {e2}");
-    assert!(
-        e05 < e1 && e1 < e2,
-        "error must shrink with dt: {e05} {e1} {e2}"
-    );
+    assert_first_order(&err_at, 0.015, 0.03);
 }
 
 #[test]
@@ -180,13 +186,7 @@ fn elastic_energy_closes_the_balance_of_ce_work() {
         assert!(de_elastic.abs() > 0.1, "{de_elastic}");
         err / turnover
     };
-    let (e1, e2, e05) = (err_at(1e-3), err_at(2e-3), err_at(0.5e-3));
-    assert!(e1 <= 0.03, "1 ms: {e1}");
-    assert!(e2 <= 0.05, "2 ms: {e2}");
-    assert!(
-        e05 < e1 && e1 < e2,
-        "error must shrink with dt: {e05} {e1} {e2}"
-    );
+    assert_first_order(&err_at, 0.03, 0.05);
 }
 
 /// The example excitations for `duration` s at timestep `dt` with the given contact
@@ -238,13 +238,7 @@ fn contact_work_is_the_ground_springs_release_plus_losses() {
         assert!(du > 10.0, "the store must fill: {du}");
         err / turnover
     };
-    let (e05, e1, e2) = (err_at(0.5e-3), err_at(1e-3), err_at(2e-3));
-    assert!(e1 <= 0.05, "1 ms: {e1}");
-    assert!(e2 <= 0.08, "2 ms: {e2}");
-    assert!(
-        e05 < e1 && e1 < e2,
-        "error must shrink with dt: {e05} {e1} {e2}"
-    );
+    assert_first_order(&err_at, 0.05, 0.08);
 }
 
 #[test]

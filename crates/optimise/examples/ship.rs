@@ -56,6 +56,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "winter_correlation_hip_knee_ankle": summary.winter_correlation_hip_knee_ankle,
         "periodicity": e.summary.as_ref().map(|s| s.periodicity),
         "mechanical_energy_change_j": e.summary.as_ref().map(|s| s.mechanical_energy_change_j),
+        "elastic_energy_change_j": e.summary.as_ref().map(|s| s.elastic_energy_change_j),
+        "ground_energy_change_j": e.summary.as_ref().map(|s| s.ground_energy_change_j),
         "replay": {
             "step_duration_s": params.step_duration_s,
             "duration_s": o.duration_s,

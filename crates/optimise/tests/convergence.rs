@@ -3,7 +3,7 @@
 mod common;
 
 use argmin::core::{CostFunction, Error, Executor, State};
-use common::{Ellipsoid, Rosenbrock, Sphere};
+use common::{Ellipsoid, Rastrigin, Rosenbrock, Sphere};
 use metab_optimise::{BoxTransform, CmaEs, CmaesConfig, CmaesStop};
 
 fn run<O>(problem: O, x0: Vec<f64>, cfg: CmaesConfig) -> (Vec<f64>, f64, CmaEs)
@@ -238,17 +238,6 @@ fn ipop_restarts_keep_the_first_run_and_find_a_better_minimum() {
     // Rastrigin, n = 10: the default population stops in a local minimum; IPOP restarts
     // with 2λ, 4λ, ... from the same start. The first run is the no-restart run (same
     // random stream), so restarting can only improve on it; here it must, clearly.
-    struct Rastrigin;
-    impl CostFunction for Rastrigin {
-        type Param = Vec<f64>;
-        type Output = f64;
-        fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
-            let tau = std::f64::consts::TAU;
-            Ok(x.iter()
-                .map(|v| v * v - 10.0 * (tau * v).cos() + 10.0)
-                .sum())
-        }
-    }
     let cfg = |restarts: u32| CmaesConfig {
         sigma0: 2.0,
         seed: 5,

@@ -43,3 +43,18 @@ impl CostFunction for Rosenbrock {
             .sum())
     }
 }
+
+/// Rastrigin, f(x) = Σ xᵢ² − 10·cos(2π·xᵢ) + 10: a local minimum near every integer point,
+/// the global one at 0.
+pub struct Rastrigin;
+
+impl CostFunction for Rastrigin {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
+        let tau = std::f64::consts::TAU;
+        Ok(x.iter()
+            .map(|v| v * v - 10.0 * (tau * v).cos() + 10.0)
+            .sum())
+    }
+}
