@@ -49,7 +49,9 @@
   at the step's start instead (the optimiser's convention; the explicit gait's heel strike falls
   at 12 % of its cycle, the MuJoCo one's at 3 %) the vertical/horizontal correlations are
   0.47/0.42 (explicit) and 0.75/0.57 (MuJoCo), a phase offset rather than a shape difference.
-  One seed per model: a second seed would show how much of this is the search.
+  One seed per model: a second seed would show how much of this is the search. Both searches
+  predate the cost's charge for energy taken from the ground spring (2026-12-13), so their CoTs
+  are not comparable with later runs; the force shapes are what the choice rests on.
 
   Calibration against normal gait (issue 4 section 3; `metab walk calibrate`, test
   calibration_target_every_muscle_reaches_fiso_half): Winter's angles through these paths with
