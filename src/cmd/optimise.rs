@@ -361,8 +361,8 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
                 s.periodicity.root_velocity_m_s[1]
             );
             println!(
-                "mechanical energy (kinetic + potential) change over the step: {:+.2} J",
-                s.mechanical_energy_change_j
+                "stored energy, end − start: kinetic + gravity {:+.2} J, joint limits + tendons {:+.2} J, ground under the feet {:+.2} J",
+                s.mechanical_energy_change_j, s.elastic_energy_change_j, s.ground_energy_change_j
             );
             if let Some(c) = summary.winter_correlation_hip_knee_ankle {
                 println!(
