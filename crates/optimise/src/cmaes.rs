@@ -6,7 +6,9 @@
 //! through the evolution path `p_c` (with the `h_σ` stall) and a rank-μ update.
 //! The eigendecomposition of `C` is refreshed lazily, whenever more than
 //! `λ / ((c₁ + c_μ)·n·10)` evaluations have passed since the last one, as the
-//! tutorial's reference code does.
+//! tutorial's reference code does. Optionally the run restarts IPOP-style (Auger &
+//! Hansen 2005) with twice the population when it stops on its own criteria before its
+//! budget ([`CmaesConfig::restarts`]).
 //!
 //! Determinism: every random number is drawn in the solver thread from a seeded
 //! xoshiro256++ generator; the population is evaluated through argmin's
