@@ -7,23 +7,24 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use argmin::core::checkpointing::CheckpointingFrequency;
 use argmin::core::{CostFunction, Error, Executor, State};
-use common::Rosenbrock;
+use common::{Rastrigin, Rosenbrock};
 use metab_optimise::{CmaEs, CmaesConfig, CmaesState, OptimiseError, RunCheckpoint};
 
-/// Rosenbrock that fails (like a crash) after a given number of evaluations.
-struct Crashing {
+/// A test function that fails (like a crash) after a given number of evaluations.
+struct Crashing<F> {
+    f: F,
     after: u64,
     count: AtomicU64,
 }
 
-impl CostFunction for Crashing {
+impl<F: CostFunction<Param = Vec<f64>, Output = f64>> CostFunction for Crashing<F> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
         if self.count.fetch_add(1, Ordering::SeqCst) >= self.after {
             return Err(Error::msg("simulated crash"));
         }
-        Rosenbrock.cost(x)
+        self.f.cost(x)
     }
 }
 
@@ -42,21 +43,32 @@ fn tmpdir(name: &str) -> std::path::PathBuf {
     d
 }
 
-#[test]
-fn resumed_run_matches_uninterrupted_run() {
-    let x0 = vec![0.0; 10];
-    let full = Executor::new(Rosenbrock, CmaEs::new(x0.clone(), config()).unwrap())
+/// Runs `f` from `x0` with `cfg` uninterrupted, and again crashing after `crash_after`
+/// evaluations and resuming from the checkpoint; both must end bit for bit alike. Returns
+/// the uninterrupted solver and the one loaded from the checkpoint.
+fn assert_resume_matches<F>(
+    name: &str,
+    f: impl Fn() -> F,
+    x0: Vec<f64>,
+    cfg: CmaesConfig,
+    crash_after: u64,
+) -> (CmaEs, CmaEs)
+where
+    F: CostFunction<Param = Vec<f64>, Output = f64> + Sync,
+{
+    let full = Executor::new(f(), CmaEs::new(x0.clone(), cfg.clone()).unwrap())
         .ctrlc(false)
         .run()
         .unwrap();
 
-    let dir = tmpdir("roundtrip");
+    let dir = tmpdir(name);
     let cp = RunCheckpoint::fresh(&dir, "run-a", CheckpointingFrequency::Always).unwrap();
     let crashing = Crashing {
-        after: 777,
+        f: f(),
+        after: crash_after,
         count: AtomicU64::new(0),
     };
-    let crashed = Executor::new(crashing, CmaEs::new(x0.clone(), config()).unwrap())
+    let crashed = Executor::new(crashing, CmaEs::new(x0, cfg).unwrap())
         .ctrlc(false)
         .checkpointing(cp.clone())
         .run();
@@ -72,8 +84,9 @@ fn resumed_run_matches_uninterrupted_run() {
     let cp2 = RunCheckpoint::resume(&dir, CheckpointingFrequency::Always).unwrap();
     assert_eq!(cp2.run_id(), "run-a");
     let (solver, state): (CmaEs, CmaesState) = cp2.load_for_resume().unwrap();
-    assert!(solver.evaluations() > 1 && solver.evaluations() <= 777);
-    let resumed = Executor::new(Rosenbrock, solver)
+    assert!(solver.evaluations() > 1 && solver.evaluations() <= crash_after);
+    let loaded = solver.clone();
+    let resumed = Executor::new(f(), solver)
         .configure(|_| state)
         .ctrlc(false)
         .checkpointing(cp2)
@@ -95,7 +108,30 @@ fn resumed_run_matches_uninterrupted_run() {
         resumed.solver.sigma().to_bits(),
         full.solver.sigma().to_bits()
     );
+    assert_eq!(resumed.solver.restarts_done(), full.solver.restarts_done());
     let _ = std::fs::remove_dir_all(&dir);
+    (full.solver, loaded)
+}
+
+#[test]
+fn resumed_run_matches_uninterrupted_run() {
+    assert_resume_matches("roundtrip", || Rosenbrock, vec![0.0; 10], config(), 777);
+}
+
+#[test]
+fn a_run_resumed_after_an_ipop_restart_matches_the_uninterrupted_run() {
+    // Rastrigin stops by itself after 3621 evaluations at this seed (see the convergence
+    // tests); crashing at 8000 leaves a checkpoint taken after the first restart.
+    let cfg = CmaesConfig {
+        sigma0: 2.0,
+        seed: 5,
+        max_evals: Some(20_000),
+        restarts: 4,
+        ..Default::default()
+    };
+    let (_, loaded) =
+        assert_resume_matches("ipop-roundtrip", || Rastrigin, vec![3.0; 10], cfg, 8_000);
+    assert!(loaded.restarts_done() >= 1, "checkpoint before any restart");
 }
 
 #[test]
