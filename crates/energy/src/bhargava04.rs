@@ -118,11 +118,5 @@ pub(crate) fn rates<S: Switches>(
         sl_heat,
     );
     let work_rate = -st.fce * st.vce * m.inv_mass;
-    EnergyRates {
-        activation_heat,
-        maintenance_heat,
-        sl_heat,
-        work_rate,
-        total: activation_heat + maintenance_heat + sl_heat + work_rate,
-    }
+    EnergyRates::from_terms(activation_heat, maintenance_heat, sl_heat, work_rate)
 }

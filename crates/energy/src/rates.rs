@@ -30,6 +30,24 @@ pub struct EnergyRates {
 }
 
 impl EnergyRates {
+    /// The breakdown of its four terms (W/kg), with `total` their sum in UMB03 Eq. 7's
+    /// order, `ḣA + ḣM + ḣSL + ẇCE`.
+    #[inline(always)]
+    pub fn from_terms(
+        activation_heat: f64,
+        maintenance_heat: f64,
+        sl_heat: f64,
+        work_rate: f64,
+    ) -> Self {
+        EnergyRates {
+            activation_heat,
+            maintenance_heat,
+            sl_heat,
+            work_rate,
+            total: activation_heat + maintenance_heat + sl_heat + work_rate,
+        }
+    }
+
     /// Heat rate `ḣA + ḣM + ḣSL`, W/kg.
     pub fn heat(&self) -> f64 {
         self.activation_heat + self.maintenance_heat + self.sl_heat
@@ -340,13 +358,7 @@ pub(crate) fn umb03_exact(
     };
 
     let work_rate = heat::work_rate(state.fce, state.vce, 1.0) * c.inv_mass;
-    EnergyRates {
-        activation_heat,
-        maintenance_heat,
-        sl_heat,
-        work_rate,
-        total: activation_heat + maintenance_heat + sl_heat + work_rate,
-    }
+    EnergyRates::from_terms(activation_heat, maintenance_heat, sl_heat, work_rate)
 }
 
 /// Energy-rate breakdown of one muscle state (UMB03 by default, or the model `opts`

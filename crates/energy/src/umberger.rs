@@ -84,11 +84,5 @@ pub(crate) fn rates<S: Switches>(m: &MuscleEnergy, st: &MuscleState, sw: S) -> E
         let total = activation_heat + maintenance_heat + sl_heat + work_rate;
         sl_heat += uchida16::clamp_negative_total_sw(sw, total);
     }
-    EnergyRates {
-        activation_heat,
-        maintenance_heat,
-        sl_heat,
-        work_rate,
-        total: activation_heat + maintenance_heat + sl_heat + work_rate,
-    }
+    EnergyRates::from_terms(activation_heat, maintenance_heat, sl_heat, work_rate)
 }
