@@ -246,13 +246,10 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         "  work on the skeleton     muscles {:+.2} J, ground contact {:+.2} J",
         o.muscle_work_j, o.contact_work_j
     )?;
-    let change = |e: [f64; 2]| e[1] - e[0];
+    let [d_kinetic, d_elastic, d_ground] = o.stored_energy_changes_j();
     writeln!(
         out,
-        "  change of stores        kinetic + gravity {:+.2} J, joint limits + tendons {:+.2} J, ground under the feet {:+.2} J",
-        change(o.mechanical_energy_j),
-        change(o.elastic_energy_j),
-        change(o.ground_energy_j)
+        "  change of stores        kinetic + gravity {d_kinetic:+.2} J, joint limits + tendons {d_elastic:+.2} J, ground under the feet {d_ground:+.2} J",
     )?;
     writeln!(out, "  muscle energy (J): ")?;
     for m in &o.muscles {

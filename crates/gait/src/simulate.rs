@@ -156,6 +156,19 @@ impl Outcome {
     pub fn clean(&self) -> bool {
         self.fell_at_s.is_none() && self.non_foot_contact.is_none()
     }
+
+    /// End minus start of the energy stores a step can borrow from, J: `[kinetic +
+    /// gravitational, joint limits + tendons, ground under the feet]`
+    /// ([`Self::mechanical_energy_j`], [`Self::elastic_energy_j`],
+    /// [`Self::ground_energy_j`]). A periodic step gives back what it took: their sum is 0.
+    pub fn stored_energy_changes_j(&self) -> [f64; 3] {
+        let change = |e: [f64; 2]| e[1] - e[0];
+        [
+            change(self.mechanical_energy_j),
+            change(self.elastic_energy_j),
+            change(self.ground_energy_j),
+        ]
+    }
 }
 
 /// Records the detail fields of the step just taken. The engine's kinematics (body frames,

@@ -721,9 +721,8 @@ impl WalkProblem {
         // the ground's spring under the feet (the step shipped before 2026-12-13 started
         // with its stance foot pressed 3 cm into the ground, 21 J stored against 2 J at
         // its end, measured: a launch the other terms did not see).
-        let d_mech = o.mechanical_energy_j[1] - o.mechanical_energy_j[0]
-            + (o.elastic_energy_j[1] - o.elastic_energy_j[0])
-            + (o.ground_energy_j[1] - o.ground_energy_j[0]);
+        let [d_kinetic, d_elastic, d_ground] = o.stored_energy_changes_j();
+        let d_mech = d_kinetic + d_elastic + d_ground;
         let borrowed = (-d_mech).max(0.0) / s.borrowed_energy_efficiency / kg_m;
         let touchdown_before_end_s = match (o.foot_events.liftoff_s, o.foot_events.touchdown_s) {
             (None, _) => t,
@@ -746,9 +745,9 @@ impl WalkProblem {
                 .non_foot_contact
                 .as_ref()
                 .map(|g| (g.site.clone(), g.time_s)),
-            mechanical_energy_change_j: o.mechanical_energy_j[1] - o.mechanical_energy_j[0],
-            elastic_energy_change_j: o.elastic_energy_j[1] - o.elastic_energy_j[0],
-            ground_energy_change_j: o.ground_energy_j[1] - o.ground_energy_j[0],
+            mechanical_energy_change_j: d_kinetic,
+            elastic_energy_change_j: d_elastic,
+            ground_energy_change_j: d_ground,
             touchdown_before_end_s,
             heel_strike_s,
             foot_slip_m: o.foot_slip_m,
