@@ -18,7 +18,7 @@ use metab_optimise::driver::{
     run_search, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink, RunSpec,
     SolverKind,
 };
-use metab_optimise::{Objective, WalkProblem, WalkSettings};
+use metab_optimise::{WalkProblem, WalkSettings};
 
 use super::optimiser_log::{optimiser_metadata, OptimiserLog};
 use super::walk_log::{simulate_and_log, ModelSource};
@@ -202,11 +202,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             spec.settings = settings;
         }
         if let Some(o) = &a.objective {
-            spec.settings.objective = match o.as_str() {
-                "cot" => Objective::Cot,
-                "track-winter" => Objective::TrackWinter,
-                other => anyhow::bail!("--objective {other}: expected cot or track-winter"),
-            };
+            spec.settings.objective = o.parse().with_context(|| format!("--objective {o}"))?;
         }
         if let Some(path) = &a.init {
             spec.init = Some(

@@ -144,6 +144,20 @@ pub enum Objective {
     TrackWinter,
 }
 
+impl std::str::FromStr for Objective {
+    type Err = OptimiseError;
+    /// The command-line names: `cot`, `track-winter`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "cot" => Ok(Objective::Cot),
+            "track-winter" => Ok(Objective::TrackWinter),
+            o => Err(OptimiseError::InvalidConfig(format!(
+                "unknown objective {o:?}: expected cot or track-winter"
+            ))),
+        }
+    }
+}
+
 /// Settings of the walking problem.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
