@@ -5,9 +5,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::GaitError;
 
-/// STIM outside the blocks unless a file says otherwise. Equal to the muscle model's
-/// minimum active state ACT_min (0.01), so a muscle that is "off" rests at ACT_min.
-pub const DEFAULT_STIM_FLOOR: f64 = 0.01;
+/// STIM outside the blocks unless a file says otherwise: 0, so a muscle that is "off"
+/// relaxes to the muscle model's minimum active state ACT_min (1e-4) and liberates the
+/// resting 1 W/kg (UMB03's heat floor).
+pub const DEFAULT_STIM_FLOOR: f64 = 0.0;
 
 /// Three consecutive excitation blocks of one muscle: switching times `t0 ≤ t1 ≤ t2 ≤ t3`
 /// (s from the start of the step) and amplitudes `a1, a2, a3` (STIM, 0–1).

@@ -64,7 +64,8 @@ fn default_floor() -> f64 {
 pub struct StepParams {
     /// Duration of one step (right heel strike to left heel strike), s.
     pub step_duration_s: f64,
-    /// STIM outside the blocks. Default 0.01 (= ACT_min).
+    /// STIM outside the blocks. Default [`DEFAULT_STIM_FLOOR`] (0: an "off" muscle
+    /// relaxes to ACT_min).
     #[serde(default = "default_floor")]
     pub stim_floor: f64,
     /// Initial state. Default: Winter at right heel strike, 1.2 m/s.

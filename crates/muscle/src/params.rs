@@ -18,8 +18,15 @@ pub const DEFAULT_WIDTH: f64 = 0.56;
 /// SEE strain at FMAX (van Soest & Bobbert 1993; reference confidence "memory").
 pub const DEFAULT_SEE_STRAIN_AT_FMAX: f64 = 0.04;
 /// Minimum (resting) active state ACT_min. UMB03 requires a non-zero resting active state
-/// but does not give its value; 0.01 is the project spec's reading.
-pub const DEFAULT_ACT_MIN: f64 = 0.01;
+/// but does not print its value. The authors' own Fortran bounds the active state below
+/// by 1e-5 and GaitSym, which embeds that code, by 1e-4 (`shared/reference/
+/// van-soest-bobbert-1993.json`); we use 1e-4, which keeps every activation scaling
+/// inside the table range of the fast powers (`afactor`, `A^0.6`: ≥ 2^−15). Calibrated:
+/// the project spec's first reading was 0.01, at which UMB03's A^0.6 scaling makes a
+/// relaxed muscle liberate 4.8–10.2 W/kg at S = 1.5, five to ten times the paper's resting
+/// floor of 1 W/kg; at 1e-4 (or 1e-5) a relaxed muscle sits at that floor, as the paper's
+/// whole-body accounting (1.2 W/kg for the tissue at rest) assumes.
+pub const DEFAULT_ACT_MIN: f64 = 1e-4;
 /// Eccentric force asymptote, multiple of FISO (van Soest & Bobbert 1993 `Fasympt`).
 pub const DEFAULT_FASYMPT: f64 = 1.5;
 /// Ratio of eccentric to concentric slope of the force-velocity curve at V = 0 (van
@@ -80,7 +87,7 @@ pub struct MuscleSpec {
     /// [`DEFAULT_SEE_STRAIN_AT_FMAX`] (0.04).
     #[serde(default = "default_see_strain")]
     pub see_strain_at_fmax: f64,
-    /// Minimum active state ACT_min, in (0, 1). Default [`DEFAULT_ACT_MIN`] (0.01).
+    /// Minimum active state ACT_min, in (0, 1). Default [`DEFAULT_ACT_MIN`] (1e-4).
     #[serde(default = "default_act_min")]
     pub act_min: f64,
     /// ṼCE(MAX) of the fastest fibres, LCEOPT/s, > 0. Default [`VMAX_LCEOPT_PER_S`] (12).

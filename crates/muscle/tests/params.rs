@@ -43,7 +43,8 @@ fn defaults_are_the_documented_constants() {
     );
     assert_eq!(width, 0.56);
     assert_eq!(see_strain_at_fmax, 0.04);
-    assert_eq!(act_min, 0.01);
+    // (calibrated from the spec's 0.01: models/muscles.json "changes")
+    assert_eq!(act_min, 1e-4);
     assert_eq!(vmax_lceopt_per_s, 12.0);
     assert_eq!(fasympt, 1.5);
     assert_eq!(slopfac, 2.0);
@@ -64,7 +65,7 @@ fn defaults_are_the_documented_constants() {
             DEFAULT_ECC_LINEAR_FROM,
             DEFAULT_FISO_MIN
         ],
-        [0.56, 0.04, 0.01, 12.0, 1.5, 2.0, 0.95, 1e-5]
+        [0.56, 0.04, 1e-4, 12.0, 1.5, 2.0, 0.95, 1e-5]
     );
     // Serde defaults match MuscleSpec::new.
     let from_json: MuscleSpec = serde_json::from_str(

@@ -49,6 +49,7 @@
 use std::sync::Arc;
 
 use argmin::core::{CostFunction, Error};
+use metab_gait::excitation::DEFAULT_STIM_FLOOR;
 use metab_gait::initial::initial_body_state;
 use metab_gait::names::{muscle_name, NQ, N_MUSCLES};
 use metab_gait::params::RecordOptions;
@@ -187,7 +188,8 @@ pub struct WalkSettings {
     /// Hip height below which the step counts as a fall (and stops), m. Default 0.8
     /// (0.84 of the initial hip height 0.948 m; SCONE uses 0.85 of the COM height).
     pub fall_hip_height_m: f64,
-    /// STIM outside the blocks. Default 0.01 (ACT_min).
+    /// STIM outside the blocks. Default [`DEFAULT_STIM_FLOOR`] (0: an "off" muscle
+    /// relaxes to ACT_min).
     pub stim_floor: f64,
     /// Efficiency at which mechanical energy borrowed from the initial state is charged as
     /// metabolic energy (see [`WalkProblem::score`]). Default 0.25 (muscle efficiency in
@@ -234,7 +236,7 @@ impl Default for WalkSettings {
             hip_drop_range_m: [-0.01, 0.03],
             weights: CostWeights::default(),
             fall_hip_height_m: 0.8,
-            stim_floor: 0.01,
+            stim_floor: DEFAULT_STIM_FLOOR,
             borrowed_energy_efficiency: 0.25,
             touchdown_grace_s: 0.01,
             touchdown_scale_s: 0.01,

@@ -193,27 +193,50 @@ fn energy_ledger_is_the_integral_of_the_rates() {
     assert!((run.time_s - run.steps as f64 * h).abs() < 1e-9);
 }
 
+/// Per quadriceps muscle: (work on the skeleton − (CE work − energy stored in the SEE),
+/// the muscle's positive work on the skeleton), J, over a recorded run of `m`.
+fn mtu_work_residuals(m: &KneeModel) -> Vec<(f64, f64)> {
+    let run = recorded(m, &shipped());
+    let tr = run.trace.as_ref().unwrap();
+    let n = tr.len() - 1; // whole steps 0..n, state at the start of step n
+    m.muscles()
+        .iter()
+        .enumerate()
+        .take(2)
+        .map(|(i, mu)| {
+            let p = &mu.params;
+            let lmtu = |r: &knee::sim::StepRecord| mu.lmtu0_m + mu.knee_coef_m * r.qpos[0];
+            let e_see = |r: &knee::sim::StepRecord| {
+                see_energy(p.k_see(), p.lslack(), lmtu(r) - r.lce[i][0])
+            };
+            let ce: f64 = tr[..n].iter().map(|r| r.ce_work_j[i]).sum();
+            let mtu: f64 = tr[..n].iter().map(|r| r.mtu_work_j[i]).sum();
+            let d_see = e_see(&tr[n]) - e_see(&tr[0]);
+            let positive: f64 = tr[..n].iter().map(|r| r.mtu_work_j[i].max(0.0)).sum();
+            (mtu - (ce - d_see), positive)
+        })
+        .collect()
+}
+
+/// Work on the skeleton = CE work − energy stored in the SEE, up to the backward-Euler
+/// force F⁺ over each step's SEE stretch (O(h)) and the predicted length ℓ + h·ℓ̇ the
+/// muscle update uses against the integrated one (O(h²) per step): at the shipped 0.5 ms
+/// the residual is below 1 % of the positive work (measured: vasti 0.11 %, rectus femoris
+/// 0.62 %), and it is a discretisation error: halving the step halves it (first order).
 #[test]
 fn musculotendon_work_is_ce_work_less_the_energy_stored_in_the_tendon() {
     let m = model();
-    let run = recorded(&m, &shipped());
-    let tr = run.trace.as_ref().unwrap();
-    let n = tr.len() - 1; // whole steps 0..n, state at the start of step n
+    let xml =
+        knee::model::KNEE_ERGOMETER_XML.replace("timestep=\"0.0005\"", "timestep=\"0.00025\"");
+    assert_ne!(xml, knee::model::KNEE_ERGOMETER_XML);
+    let set = metab_muscle::umb03_eight().unwrap();
+    let fine = KneeModel::from_xml_str(&xml, "dt/2", &set).unwrap();
+    let (at_h, at_half) = (mtu_work_residuals(&m), mtu_work_residuals(&fine));
     for (i, mu) in m.muscles().iter().enumerate().take(2) {
-        let p = &mu.params;
-        let lmtu = |r: &knee::sim::StepRecord| mu.lmtu0_m + mu.knee_coef_m * r.qpos[0];
-        let e_see =
-            |r: &knee::sim::StepRecord| see_energy(p.k_see(), p.lslack(), lmtu(r) - r.lce[i][0]);
-        let ce: f64 = tr[..n].iter().map(|r| r.ce_work_j[i]).sum();
-        let mtu: f64 = tr[..n].iter().map(|r| r.mtu_work_j[i]).sum();
-        let d_see = e_see(&tr[n]) - e_see(&tr[0]);
-        let positive: f64 = tr[..n].iter().map(|r| r.mtu_work_j[i].max(0.0)).sum();
-        // work on the skeleton = CE work − energy stored in the SEE, up to the backward-Euler
-        // force F⁺ over each step's SEE stretch (≤ 0, O(h)) and the predicted length ℓ + h·ℓ̇
-        // the muscle update uses against the integrated one (O(h²) per step)
+        let ((r, positive), (r2, _)) = (at_h[i], at_half[i]);
         assert!(
-            (mtu - (ce - d_see)).abs() < 5e-3 * positive,
-            "{}: MTU {mtu:.4} J vs CE {ce:.4} − dSEE {d_see:.4} (positive work {positive:.2})",
+            r.abs() < 1e-2 * positive && (r2 / r - 0.5).abs() < 0.1,
+            "{}: residual {r:.4} J at dt, {r2:.4} J at dt/2 (positive work {positive:.2} J)",
             mu.name
         );
     }
@@ -245,19 +268,26 @@ fn mechanical_energy_balance_closes_over_the_run() {
     assert!(run.cycles.iter().all(|c| c.brake_work_j < 0.0));
 }
 
+/// S scales the heat rate h (W/kg) to S·h, but the resting floor F = 1 W/kg applies after
+/// S: per instant max(1.5·h, F) against max(h, F). So over a cycle of duration T the
+/// aerobic heat lies between the anaerobic heat and 1.5 times it, at most 0.5·F·m·T below
+/// the latter (where a relaxed muscle sits at the floor under both), and the work is the
+/// same (the motion does not depend on S).
 #[test]
 fn s_changes_the_energy_not_the_motion() {
+    const FLOOR_W_PER_KG: f64 = 1.0;
     let m = model();
     let run = recorded(&m, &shipped());
     for c in &run.cycles {
         for i in [VASTI, RECTUS_FEMORIS] {
             let mc = &c.muscles[i];
             let heat = |e: &knee::sim::EnergyTotals| e.total_j - e.work_j;
+            let (aerobic, anaerobic) = (heat(&mc.aerobic), heat(&mc.anaerobic));
+            let floor_j = FLOOR_W_PER_KG * m.muscles()[i].params.mass_kg() * c.duration_s;
+            let gap = 1.5 * anaerobic - aerobic;
             assert!(
-                rel(heat(&mc.aerobic), 1.5 * heat(&mc.anaerobic)) < 1e-9,
-                "heat S = 1.5 {} vs 1.5 × S = 1.0 {}",
-                heat(&mc.aerobic),
-                heat(&mc.anaerobic)
+                aerobic > anaerobic && gap >= -1e-9 * aerobic && gap <= 0.5 * floor_j,
+                "heat S = 1.5 {aerobic} J vs S = 1.0 {anaerobic} J (floor {floor_j} J)"
             );
             assert_eq!(mc.aerobic.work_j, mc.anaerobic.work_j);
         }
@@ -412,11 +442,6 @@ fn target_work_rate_is_30_7_w_per_kg() {
 
 /// Paper: "very little negative muscle work (< 1 W/kg)".
 #[test]
-#[ignore = "target missed (ours 2.2 W/kg): the relaxed quadriceps at ACT_min = 0.01 are \
-            stretched by the flywheel through the whole flexion (vasti ~100 N at 0.13 m/s); \
-            all of it falls in the unexcited half-cycle, so no timing can remove it. Re-optimised \
-            with ACT_min 0.005 it is 1.2 W/kg, with 0.001 0.4 W/kg (rates S = 1.0/1.5 then \
-            60.5/75.4 and 59.6/74.0 W/kg, against 61.7/77.1 at 0.01)"]
 fn target_negative_work_is_below_1_w_per_kg() {
     let r = result();
     assert!(
