@@ -2,11 +2,49 @@
 //! the best step parameters (a `metab walk simulate` file) and where they came from, with
 //! the numbers `metab walk simulate` reproduces from them (simulated here the same way).
 //! usage: ship RUN_DIR OUT_STEM      e.g. ship runs/walk-1.2 models/walk-1.2
+//!
+//! RUN_DIR is one `metab walk optimise --out` directory, or a `scripts/search-walk`
+//! directory of stages `stage1`, `stage2`, … (each started from the previous one's best):
+//! then the last stage is shipped and the provenance lists every stage, after checking
+//! that each stage's `--init` is the previous stage's best step.
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use metab_gait::{simulate, GaitModel, SimOptions, StepParams};
-use metab_optimise::driver::RunSummary;
+use metab_optimise::driver::{Budget, Manifest, RunSummary};
 use metab_optimise::{WalkProblem, WalkSettings};
+
+type Error = Box<dyn std::error::Error>;
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    Ok(serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// The run directories of RUN_DIR, first to last (one, unless it holds stages).
+fn stage_dirs(run: &Path) -> Result<Vec<PathBuf>, Error> {
+    let mut dirs = Vec::new();
+    while run.join(format!("stage{}", dirs.len() + 1)).is_dir() {
+        dirs.push(run.join(format!("stage{}", dirs.len() + 1)));
+    }
+    if dirs.is_empty() {
+        dirs.push(run.to_path_buf());
+    }
+    for pair in dirs.windows(2) {
+        let manifest: Manifest = read_json(&pair[1].join("run.json"))?;
+        let previous = StepParams::from_path(pair[0].join("best.json"))?;
+        if manifest.spec.init.as_ref() != Some(&previous) {
+            return Err(format!(
+                "{} did not start from {}/best.json",
+                pair[1].display(),
+                pair[0].display()
+            )
+            .into());
+        }
+    }
+    Ok(dirs)
+}
 
 /// The commit the shipped numbers were produced at (the search and this replay must run
 /// on the same code for `metab walk simulate` to reproduce them exactly).
@@ -20,13 +58,46 @@ fn git_head() -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Error> {
     let a: Vec<String> = std::env::args().collect();
-    let run = std::path::PathBuf::from(a.get(1).ok_or("usage: ship RUN_DIR OUT_STEM")?);
+    let run_dir = PathBuf::from(a.get(1).ok_or("usage: ship RUN_DIR OUT_STEM")?);
     let stem = a.get(2).ok_or("usage: ship RUN_DIR OUT_STEM")?;
-    let summary: RunSummary =
-        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json"))?)?;
+    let dirs = stage_dirs(&run_dir)?;
+    let summaries = dirs
+        .iter()
+        .map(|d| read_json::<RunSummary>(&d.join("summary.json")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let run = dirs.last().expect("at least one run");
+    let summary = summaries.last().expect("at least one run");
     let params = StepParams::from_path(run.join("best.json"))?;
+    let staged = dirs.len() > 1;
+    let command = if staged {
+        format!(
+            "scripts/search-walk --out {} --seed {} --stages {} --budget {} (each stage's command under stages)",
+            run_dir.display(),
+            summaries[0].seed,
+            dirs.len(),
+            match summaries[0].budget {
+                Budget::Evaluations(n) => n.to_string(),
+                Budget::Seconds(t) => format!("{t}s"),
+            }
+        )
+    } else {
+        summary.command.clone()
+    };
+    let stages: Vec<_> = summaries
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "command": s.command,
+                "evaluations": s.evaluations,
+                "wall_s": s.wall_s,
+                "threads": s.threads,
+                "best_cost": s.best_cost,
+                "metabolic_rate_w_per_kg": s.best.summary.as_ref().map(|b| b.metabolic_rate_w_per_kg),
+            })
+        })
+        .collect();
     let model = Arc::new(GaitModel::load_default()?);
     let o = simulate(&model, &params, &SimOptions::default())?;
     let problem = WalkProblem::new(model.clone(), WalkSettings::default())?;
@@ -39,14 +110,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let prov = serde_json::json!({
         "file": file_name,
         "what": "Best block-excitation walking step found by `metab walk optimise` (one step, right heel strike to left heel strike; bilateral symmetry gives the next step). `replay` holds what `metab walk simulate --excitations <file>` reports for it; tests/shipped_gait.rs checks it.",
-        "command": summary.command,
+        "command": command,
+        "stages": stages,
         "git_commit": git_head(),
         "solver": summary.solver,
         "seed": summary.seed,
         "budget": summary.budget,
-        "evaluations": summary.evaluations,
-        "generations": summary.generations,
-        "wall_s": summary.wall_s,
+        "evaluations": summaries.iter().map(|s| s.evaluations).sum::<u64>(),
+        "generations": summaries.iter().map(|s| s.generations).sum::<u64>(),
+        "wall_s": summaries.iter().map(|s| s.wall_s).sum::<f64>(),
         "threads": summary.threads,
         "load_average_1min_start_end": summary.load_average,
         "stop": summary.stop,
@@ -75,7 +147,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut shipped = params.clone();
     shipped.notes = Some(format!(
         "Optimised walking step at 1.2 m/s (block excitations, UMB03 energy, S = 1.5). Produced by: {} (seed {}, {:?}, budget {:?}). Provenance and numbers: {}.provenance.json",
-        summary.command, summary.seed, summary.solver, summary.budget, file_name.trim_end_matches(".json")
+        command, summary.seed, summary.solver, summary.budget, file_name.trim_end_matches(".json")
     ));
     std::fs::write(
         format!("{stem}.json"),
