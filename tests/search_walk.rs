@@ -1,0 +1,86 @@
+//! `scripts/search-walk`, the staged search that produced `models/walk-1.2.json`: each
+//! stage starts from the previous stage's best step, a finished chain is not re-run, and
+//! bad arguments are clear errors.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::temp_dir;
+
+/// Runs the script with the test build of `metab`: (exit code, stdout, stderr).
+fn search_walk(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/search-walk"))
+        .args(args)
+        .env("METAB_BIN", env!("CARGO_BIN_EXE_metab"))
+        .output()
+        .expect("bash runs the script");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn stages_chain_through_init_and_a_finished_chain_is_kept() {
+    let dir = temp_dir("search-walk", "chain");
+    let out = dir.to_str().unwrap();
+    let args = [
+        "--out",
+        out,
+        "--stages",
+        "2",
+        "--budget",
+        "36",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+    ];
+    let (code, stdout, err) = search_walk(&args);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let stage2 = json(&dir.join("stage2/run.json"));
+    assert_eq!(
+        stage2["spec"]["init"],
+        json(&dir.join("stage1/best.json")),
+        "stage 2 starts from stage 1's best"
+    );
+    assert_eq!(stage2["spec"]["sigma0"], 0.05);
+    assert_eq!(stage2["spec"]["seed"], 3);
+    assert!(json(&dir.join("stage1/run.json"))["spec"]["init"].is_null());
+    // the same command again keeps both stages as they are
+    let best = std::fs::read(dir.join("stage2/best.json")).unwrap();
+    let (code, stdout, err) = search_walk(&args);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    assert_eq!(stdout.matches("done earlier").count(), 2, "{stdout}");
+    assert_eq!(std::fs::read(dir.join("stage2/best.json")).unwrap(), best);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_arguments_are_clear_errors() {
+    for (args, says) in [
+        (&["--bogus"][..], "unknown argument '--bogus'"),
+        (
+            &["--stages", "0"][..],
+            "--stages must be a whole number >= 1",
+        ),
+        (
+            &["--stages", "two"][..],
+            "--stages must be a whole number >= 1",
+        ),
+    ] {
+        let (code, _, err) = search_walk(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    let (code, stdout, _) = search_walk(&["--help"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("Usage: scripts/search-walk"), "{stdout}");
+}
