@@ -15,11 +15,13 @@
 //! - Fig. 2: at speed, work/heat tends to 1.5 FMAX·(σ/ρ per FMAX·LCEOPT/s = 236 W/kg)
 //!   / αL (83.3) ≈ 4.2, not 2; both misses would be explained by ~0.6× our mass-specific
 //!   work, which contradicts the σ = 0.5 MPa statement and our Fig. 3 soleus match.
-//! - Fig. 3 rectus femoris: 0.427/0.332 vs 0.37/0.27 ± 0.05; its tendon and FMAX are
+//! - Fig. 3 rectus femoris: 0.422/0.327 vs 0.37/0.27 ± 0.05 (0.427/0.332 before ACT_min
+//!   went from 0.01 to 1e-4, which lowers the resting rate subtracted); its tendon and FMAX are
 //!   gait2d stand-ins, not Gerritsen 1998's values.
 //! - Fig. 4: the eccentric slope is a small difference of lengthening heat and absorbed
 //!   work, so the ratio rises steeply with CE speed (1.9, 3.4, 6.7, 17.6 at 0.016,
-//!   0.033, 0.049, 0.066 m/s); at the protocol's 90°/s it is 17.6.
+//!   0.033, 0.049, 0.066 m/s, measured with ACT_min 0.01); at the protocol's 90°/s it is
+//!   17.0 (17.6 with ACT_min 0.01).
 
 use metab_reproduce::{fig1, fig2, fig3, fig4};
 
@@ -111,7 +113,7 @@ fn fig3_soleus_net_efficiency() {
 /// Spec: cyclic net efficiency, rectus femoris 2.5 Hz: 0.37 (S = 1.0) and 0.27 (S = 1.5),
 /// ±0.05.
 #[test]
-#[ignore = "target missed by 0.007/0.012 (ours 0.427/0.332): stand-in rectus femoris tendon/FMAX; see module doc"]
+#[ignore = "target missed by 0.002/0.007 (ours 0.422/0.327): stand-in rectus femoris tendon/FMAX; see module doc"]
 fn fig3_rectus_femoris_net_efficiency() {
     let r = fig3_of("rectus_femoris", 2.5);
     assert!(
@@ -129,7 +131,7 @@ fn fig3_rectus_femoris_net_efficiency() {
 /// Spec: vasti energy rate ≈ 4× more sensitive to force concentric than eccentric: ratio
 /// of the slopes between 3 and 5.
 #[test]
-#[ignore = "target missed (ours 17.6 at 90 deg/s): ratio depends steeply on CE speed; see module doc"]
+#[ignore = "target missed (ours 17.0 at 90 deg/s): ratio depends steeply on CE speed; see module doc"]
 fn fig4_slope_ratio_is_between_3_and_5() {
     let proto = fig4::Fig4Protocol {
         speed_factors: Vec::new(),
