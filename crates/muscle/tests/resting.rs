@@ -48,8 +48,9 @@ fn a_relaxed_muscle_liberates_the_resting_floor_and_no_more() {
 }
 
 /// The reason for the calibration, as a check that it matters: at the former ACT_min and
-/// STIM floor of 0.01, A^0.6 = 0.063 puts a relaxed muscle at 4.8 W/kg (soleus, 20 % FT) to 10.2 W/kg
-/// (rectus femoris, 65 % FT) at S = 1.5 and LCE ≤ LCEOPT, hAM·0.01^0.6·S.
+/// STIM floor of 0.01, A^0.6 = 0.063 puts a relaxed muscle at hAM·0.01^0.6·S, from
+/// 4.8 W/kg (soleus, 20 % FT) to 10.2 W/kg (rectus femoris, 65 % FT) at S = 1.5 and
+/// LCE ≤ LCEOPT.
 #[test]
 fn at_the_former_act_min_a_relaxed_muscle_costs_five_to_ten_times_the_floor() {
     let set = umb03_eight().unwrap();
