@@ -256,18 +256,14 @@ impl CmaEs {
                 "starting point coordinate {i} is not finite"
             )));
         }
-        let u0 = match &cfg.bounds {
-            Some(b) if b.dim() != n => {
-                return Err(OptimiseError::DimensionMismatch {
-                    what: "bounds",
-                    expected: n,
-                    got: b.dim(),
-                })
-            }
-            Some(b) => b.from_box(&x0)?,
-            None => x0.clone(),
-        };
-        let (sigma, d0) = initial_distribution(&cfg, n)?;
+        if let Some(b) = cfg.bounds.as_ref().filter(|b| b.dim() != n) {
+            return Err(OptimiseError::DimensionMismatch {
+                what: "bounds",
+                expected: n,
+                got: b.dim(),
+            });
+        }
+        let start = Start::of(&cfg, &x0)?;
         let lambda = cfg.popsize.unwrap_or_else(|| default_popsize(n));
         if lambda < 4 {
             return Err(OptimiseError::InvalidConfig(format!(
@@ -281,17 +277,16 @@ impl CmaEs {
                 )));
             }
         }
-        let c = DMatrix::from_diagonal(&d0.map(|v| v * v));
         Ok(CmaEs {
             strat: Strategy::new(n, lambda),
             x0,
-            mean: DVector::from_vec(u0),
-            sigma,
+            mean: start.mean,
+            sigma: start.sigma,
             pc: DVector::zeros(n),
             ps: DVector::zeros(n),
-            c,
+            c: start.c,
             b: DMatrix::identity(n, n),
-            d: d0,
+            d: start.d,
             evals_at_eigen: 0,
             generation: 0,
             evals: 0,
@@ -311,19 +306,15 @@ impl CmaEs {
     /// population; the generation and evaluation counts and the random stream go on.
     fn restart(&mut self) -> Result<(), OptimiseError> {
         let n = self.strat.n;
-        let u0 = match &self.cfg.bounds {
-            Some(b) => b.from_box(&self.x0)?,
-            None => self.x0.clone(),
-        };
-        let (sigma, d0) = initial_distribution(&self.cfg, n)?;
+        let start = Start::of(&self.cfg, &self.x0)?;
         self.strat = Strategy::new(n, 2 * self.strat.lambda);
-        self.mean = DVector::from_vec(u0);
-        self.sigma = sigma;
+        self.mean = start.mean;
+        self.sigma = start.sigma;
         self.pc = DVector::zeros(n);
         self.ps = DVector::zeros(n);
-        self.c = DMatrix::from_diagonal(&d0.map(|v| v * v));
+        self.c = start.c;
         self.b = DMatrix::identity(n, n);
-        self.d = d0;
+        self.d = start.d;
         self.evals_at_eigen = self.evals;
         self.history.clear();
         self.restarts_done += 1;
@@ -545,6 +536,35 @@ impl CmaEs {
             return Some(CmaesStop::Condition);
         }
         None
+    }
+}
+
+/// The search distribution a run (and each IPOP restart) starts from.
+struct Start {
+    /// `x0` in the solver's coordinates (through the bounds' transform, if any).
+    mean: DVector<f64>,
+    /// σ₀.
+    sigma: f64,
+    /// C₀ = diag(d0²).
+    c: DMatrix<f64>,
+    /// The axis lengths d0 of C₀.
+    d: DVector<f64>,
+}
+
+impl Start {
+    /// The start of `cfg` at `x0` (bounds of `x0`'s dimension, checked by the caller).
+    fn of(cfg: &CmaesConfig, x0: &[f64]) -> Result<Start, OptimiseError> {
+        let u0 = match &cfg.bounds {
+            Some(b) => b.from_box(x0)?,
+            None => x0.to_vec(),
+        };
+        let (sigma, d) = initial_distribution(cfg, x0.len())?;
+        Ok(Start {
+            mean: DVector::from_vec(u0),
+            sigma,
+            c: DMatrix::from_diagonal(&d.map(|v| v * v)),
+            d,
+        })
     }
 }
 

@@ -738,8 +738,8 @@ impl WalkProblem {
         // with its stance foot pressed 3 cm into the ground, 21 J stored against 2 J at
         // its end, measured: a launch the other terms did not see).
         let [d_kinetic, d_elastic, d_ground] = o.stored_energy_changes_j();
-        let d_mech = d_kinetic + d_elastic + d_ground;
-        let borrowed = (-d_mech).max(0.0) / s.borrowed_energy_efficiency / kg_m;
+        let d_stored = d_kinetic + d_elastic + d_ground;
+        let borrowed = (-d_stored).max(0.0) / s.borrowed_energy_efficiency / kg_m;
         let touchdown_before_end_s = match (o.foot_events.liftoff_s, o.foot_events.touchdown_s) {
             (None, _) => t,
             (Some(_), Some(td)) => (t - td).max(0.0),
