@@ -119,16 +119,35 @@ fn example() -> StepParams {
     StepParams::from_path(EXAMPLE).unwrap()
 }
 
+/// The example excitations on the shipped model with `options`, at timestep `dt`.
+fn run_example(dt: f64, options: GaitOptions, sim: &SimOptions) -> metab_gait::Outcome {
+    let set = GaitModel::shipped_muscles().unwrap();
+    let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, options, dt).unwrap();
+    simulate(&m, &example(), sim).unwrap()
+}
+
 /// The example excitations for 0.4 s (two heel strikes) at timestep `dt`.
 fn example_run(dt: f64) -> metab_gait::Outcome {
-    let set = GaitModel::shipped_muscles().unwrap();
-    let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
-        .unwrap();
     let opts = SimOptions {
         duration_s: Some(0.4),
         ..Default::default()
     };
-    simulate(&m, &example(), &opts).unwrap()
+    run_example(dt, GaitOptions::default(), &opts)
+}
+
+/// The work turned over in a run, J: Σ over the muscles of |`muscle_work`| plus |contact
+/// work| and |passive work| (the scale of the energy balances' integration error).
+fn turnover(
+    o: &metab_gait::Outcome,
+    muscle_work: impl Fn(&metab_gait::MuscleLedger) -> f64,
+) -> f64 {
+    o.ledger
+        .muscles
+        .iter()
+        .map(|l| muscle_work(l).abs())
+        .sum::<f64>()
+        + o.contact_work_j.abs()
+        + o.passive_work_j.abs()
 }
 
 #[test]
@@ -141,14 +160,7 @@ fn mechanical_energy_balance() {
         let o = example_run(dt);
         let de = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
         let w = o.muscle_work_j + o.contact_work_j + o.passive_work_j;
-        let turnover: f64 = o
-            .ledger
-            .muscles
-            .iter()
-            .map(|l| l.mtu_work_j.abs())
-            .sum::<f64>()
-            + o.contact_work_j.abs()
-            + o.passive_work_j.abs();
+        let turnover = turnover(&o, |l| l.mtu_work_j);
         let err = (de - w).abs();
         println!("dt {dt}: dE = {de:.3} J, work = {w:.3} J, |error| = {err:.3} J ({:.2} % of turnover {turnover:.1} J)", 100.0 * err / turnover);
         err / turnover
@@ -169,14 +181,7 @@ fn elastic_energy_closes_the_balance_of_ce_work() {
         let de = o.mechanical_energy_j[1] - o.mechanical_energy_j[0];
         let de_elastic = o.elastic_energy_j[1] - o.elastic_energy_j[0];
         let ce: f64 = o.ledger.muscles.iter().map(|l| l.ce_work_j).sum();
-        let turnover: f64 = o
-            .ledger
-            .muscles
-            .iter()
-            .map(|l| l.ce_work_j.abs())
-            .sum::<f64>()
-            + o.contact_work_j.abs()
-            + o.passive_work_j.abs();
+        let turnover = turnover(&o, |l| l.ce_work_j);
         let err = (de + de_elastic - (ce + o.contact_work_j)).abs();
         println!(
             "dt {dt}: dE = {de:.3} J, dE_elastic = {de_elastic:.3} J, CE work {ce:.3} J, contact {:.3} J: |error| {err:.3} J ({:.2} % of {turnover:.1} J)",
@@ -192,17 +197,15 @@ fn elastic_energy_closes_the_balance_of_ce_work() {
 /// The example excitations for `duration` s at timestep `dt` with the given contact
 /// damping and friction.
 fn example_run_with_ground(dt: f64, duration: f64, cc: f64, mu: f64) -> metab_gait::Outcome {
-    let set = GaitModel::shipped_muscles().unwrap();
     let mut o = GaitOptions::default();
     o.contact.cc = cc;
     o.contact.mu = mu;
-    let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, o, dt).unwrap();
     let opts = SimOptions {
         duration_s: Some(duration),
         stop_on_fall: false,
         ..Default::default()
     };
-    simulate(&m, &example(), &opts).unwrap()
+    run_example(dt, o, &opts)
 }
 
 #[test]
@@ -306,24 +309,9 @@ fn momentum_balance_with_contact_and_gravity_only() {
 fn timestep_convergence_dt_vs_quarter() {
     // Same excitations at dt = 1 ms (the MJCF's) and dt/4: trajectory and ledger agree to
     // the stated bounds (printed for the report).
-    let set = GaitModel::shipped_muscles().unwrap();
-    let p = example();
-    let run = |dt: f64| {
-        let m = GaitModel::load_with_timestep(DEFAULT_MODEL_PATH, &set, GaitOptions::default(), dt)
-            .unwrap();
-        simulate(
-            &m,
-            &p,
-            &SimOptions {
-                duration_s: Some(0.4),
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    };
-    let a = run(1e-3);
-    let b = run(0.25e-3);
-    let c = run(2e-3);
+    let a = example_run(1e-3);
+    let b = example_run(0.25e-3);
+    let c = example_run(2e-3);
     let dq = |x: &metab_gait::Outcome, y: &metab_gait::Outcome| {
         (0..NQ)
             .map(|j| (x.final_state.qpos[j] - y.final_state.qpos[j]).abs())
