@@ -11,15 +11,10 @@ use common::temp_dir;
 
 /// Runs the script with the test build of `metab`: (exit code, stdout, stderr).
 fn search_walk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/search-walk"))
-        .args(args)
-        .env("METAB_BIN", env!("CARGO_BIN_EXE_metab"))
-        .output()
-        .expect("bash runs the script");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
+    common::run(
+        Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/search-walk"))
+            .args(args)
+            .env("METAB_BIN", env!("CARGO_BIN_EXE_metab")),
     )
 }
 

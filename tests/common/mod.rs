@@ -8,11 +8,14 @@ use std::process::Command;
 
 /// Runs `metab SUBCOMMAND ARGS...` and returns (exit code, stdout, stderr).
 pub fn metab(subcommand: &str, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_metab"))
+    run(Command::new(env!("CARGO_BIN_EXE_metab"))
         .arg(subcommand)
-        .args(args)
-        .output()
-        .expect("metab runs");
+        .args(args))
+}
+
+/// Runs `cmd` to its end and returns (exit code, stdout, stderr); -1 if a signal ended it.
+pub fn run(cmd: &mut Command) -> (i32, String, String) {
+    let out = cmd.output().expect("the command runs");
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8(out.stdout).unwrap(),
