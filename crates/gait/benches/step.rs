@@ -76,6 +76,9 @@ struct Setup {
     init: GaitState,
     params: StepParams,
     patterns: [BlockExcitation; N_MUSCLES],
+    /// Excitations of each step of the full run (worked out beforehand, as the bare run's
+    /// forces are: the excitation pattern is the input, not the muscles' work).
+    stims: Vec<[f64; N_MUSCLES]>,
     /// Musculotendon forces of each step of the full run, N.
     forces: Vec<[f64; N_MUSCLES]>,
     mj_template: mujoco22::Data,
@@ -116,6 +119,7 @@ impl Setup {
             init,
             params,
             patterns,
+            stims: Vec::new(),
             forces: Vec::new(),
             mj_template,
             mj_full_template,
@@ -127,6 +131,7 @@ impl Setup {
         let mut stim = [0.0; N_MUSCLES];
         for k in 0..per_run {
             s.stim(k, &mut stim);
+            s.stims.push(stim);
             sim.step(&stim).expect("the full run does not fail");
             s.forces.push(sim.last_step().force_n);
         }
@@ -188,10 +193,8 @@ fn measured_run(s: &Setup, mode: Mode, steps: usize) -> f64 {
             }
             Mode::Full => {
                 let mut sim = GaitSim::new(&s.model, &s.init).unwrap();
-                let mut stim = [0.0; N_MUSCLES];
                 for k in 0..n_run {
-                    s.stim(k, &mut stim);
-                    sim.step(&stim).unwrap();
+                    sim.step(&s.stims[k]).unwrap();
                 }
                 check += sim.body_frames().origin[0][0] + sim.ledger().whole_body_j();
             }

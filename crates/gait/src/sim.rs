@@ -169,6 +169,8 @@ pub struct GaitSim<'m, P: PhysicsModel = crate::mj::MjPhysics> {
     contact_warm: [[[f64; 2]; 4]; 2],
     /// Per muscle: last VCE (the next CE-length guess) and the activation decay factor.
     memo: [StepMemo; N_MUSCLES],
+    /// The muscles' outputs of the last step (written over by each step, not built anew).
+    muscle_out: LaneOutput<N_MUSCLES>,
 }
 
 impl<'m, P: PhysicsModel> GaitSim<'m, P> {
@@ -207,6 +209,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
             last: StepReport::default(),
             contact_warm: [[[0.0; 2]; 4]; 2],
             memo: [StepMemo::default(); N_MUSCLES],
+            muscle_out: LaneOutput::default(),
         })
     }
 
@@ -404,7 +407,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
             for i in 0..N_MUSCLES {
                 lmtu_next[i] += lmtu0[i];
             }
-            let mut out = LaneOutput::default();
+            let out = &mut self.muscle_out;
             step_implicit_lanes(
                 model.muscles(),
                 &mut self.muscles,
@@ -413,7 +416,7 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 h,
                 &opts.implicit,
                 &mut self.memo,
-                &mut out,
+                out,
             )
             .map_err(|(i, e)| GaitError::Muscle {
                 muscle: muscle_name(i),
