@@ -36,6 +36,8 @@ enum Command {
     MujocoMuscles(cmd::mujoco_muscles::MujocoMusclesArgs),
 }
 
+// (not inlined into `main`, so that nothing of it runs before the CPU check)
+#[inline(never)]
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
@@ -49,7 +51,29 @@ fn run() -> anyhow::Result<ExitCode> {
     }
 }
 
+/// A vector extension this binary was compiled to use that the CPU it runs on lacks
+/// (checked before anything uses one).
+fn missing_cpu_feature() -> Option<&'static str> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return Some("AVX2");
+        }
+        if !std::arch::is_x86_feature_detected!("fma") {
+            return Some("FMA");
+        }
+    }
+    None
+}
+
 fn main() -> ExitCode {
+    if let Some(missing) = missing_cpu_feature() {
+        eprintln!(
+            "metab: error: this build targets x86-64-v3 (.cargo/config.toml) but this CPU has no {missing}; \
+             rebuild for the x86-64 baseline: RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
+        );
+        return ExitCode::from(2);
+    }
     match run() {
         Ok(code) => code,
         Err(err) => {

@@ -27,18 +27,23 @@
 //! ```
 //!
 //! (Callgrind counts include only `measured_run`; per step = total / N.) Measured that way
-//! at dt = 2 ms: bare 42.1k instructions per step, full 50.5k (+19.8 %; 52.2k, +23.8 %,
-//! after issue 4's first speed pass; 56.4k, +33.7 %, before it), of which the 16 implicit
-//! muscle solves (`step_implicit_lanes`) 5.7k (6.4k after the first pass, 7.9k before),
-//! the energy rates (`EnergyLanes::rates`) 1.2k (2.2k, 3.7k), the gait layer's muscle
-//! bookkeeping (predicted tendon lengths, forces, ledger) 1.0k (1.1k, 2.2k) and this
-//! bench's excitation lookup (`stim_at`) 0.4k. The second pass:
-//! the muscles' AFACTOR and A^0.6 evaluated for all lanes at once (table look-ups, then
-//! one vectorising loop for the series), the exact UMB03 rates over arrays with the
-//! options hoisted (a branch-free loop that vectorises), the ledger kept by term, the
-//! predicted tendon lengths as one dense sum by coordinate, clamps as max/min selects.
-//! The wall-clock ratio the bench prints follows the instruction ratio within the
-//! noise of the shared machine.
+//! at dt = 2 ms, with the excitations worked out before the timed run:
+//!
+//! | build | bare | full | overhead |
+//! |---|---|---|---|
+//! | x86-64-v3 (`.cargo/config.toml`) | 40.8k | 45.2k | +10.8 % |
+//! | x86-64 baseline (`RUSTFLAGS="-C target-cpu=x86-64"`) | 42.2k | 50.4k | +19.4 % |
+//!
+//! (Earlier, all at the baseline: 50.4k, +19.7 %, with this bench's excitation lookup,
+//! 0.4k, inside the timed run; 52.2k after issue 4's first speed pass; 56.4k before it.)
+//! The x86-64-v3 build runs the first residual of all sixteen solves in vectors of four
+//! (`metab_muscle::SELECT_FIRST`: every force-velocity branch evaluated and the right one
+//! picked, with the muscles' constants by lane in `MuscleLanes`), and the energy rates
+//! (`EnergyLanes::rates`, a loop without branches) four muscles at a time; vector
+//! instructions do more per instruction, so the wall-clock overhead (about +14 to +17 %
+//! in the quietest round) is above the instruction ratio. At the baseline the first
+//! residuals stay scalar with branches (two lanes do not pay for the extra arithmetic)
+//! and the overhead is about +20 %. Both builds give the same bits.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -233,6 +238,15 @@ fn main() {
 
     println!(
         "gait model step speed, one core; restart every {RUN_S} s simulated; quietest of {ROUNDS} interleaved rounds"
+    );
+    println!(
+        "build: first residuals of the 16 solves {} (metab_muscle::SELECT_FIRST = {})",
+        if metab_muscle::SELECT_FIRST {
+            "in vector lanes, every force-velocity branch then a pick"
+        } else {
+            "scalar, the muscle's branch only"
+        },
+        metab_muscle::SELECT_FIRST
     );
     for dt in [1e-3, 2e-3] {
         let s = Setup::new(dt);

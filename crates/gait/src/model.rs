@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use metab_energy::{EnergyLanes, EnergyOptions, MuscleEnergy, WholeBody};
-use metab_muscle::{ImplicitOptions, MuscleParams, MuscleSet};
+use metab_muscle::{ImplicitOptions, MuscleLanes, MuscleParams, MuscleSet};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::ContactParams;
@@ -81,7 +81,7 @@ impl Default for GaitOptions {
 #[derive(Debug)]
 pub struct GaitModel<P: PhysicsModel = MjPhysics> {
     physics: P,
-    muscles: [MuscleParams; N_MUSCLES],
+    muscles: MuscleLanes<N_MUSCLES>,
     energy: EnergyLanes<N_MUSCLES>,
     muscle_mass_kg: [f64; N_MUSCLES],
     /// Σ muscle_mass_kg, kg.
@@ -241,7 +241,7 @@ impl<P: PhysicsModel> GaitModel<P> {
         let muscle_mass_h = muscle_mass_kg.map(|m| m * physics.timestep());
         Ok(GaitModel {
             physics,
-            muscles,
+            muscles: MuscleLanes::new(muscles),
             energy,
             muscle_mass_kg,
             total_muscle_mass_kg,
@@ -258,11 +258,11 @@ impl<P: PhysicsModel> GaitModel<P> {
     }
     /// Parameters of muscle `i` (model order, `names::muscle_name`).
     pub fn muscle(&self, i: usize) -> &MuscleParams {
-        &self.muscles[i]
+        &self.muscles.params()[i]
     }
-    /// Parameters of the 16 muscles (model order).
+    /// The 16 muscles (model order), stepped together.
     #[inline]
-    pub(crate) fn muscles(&self) -> &[MuscleParams; N_MUSCLES] {
+    pub(crate) fn muscles(&self) -> &MuscleLanes<N_MUSCLES> {
         &self.muscles
     }
     /// Compiled energy model of muscle `i`.

@@ -6,7 +6,7 @@
 //!    paths (`Σ coef·q`, `Σ coef·q̇`, see [`crate::mj`]);
 //! 2. per muscle: LMTU⁺ = lmtu0 + (ℓ + h·ℓ̇) (the musculotendon length predicted for the end
 //!    of the step); then the implicit update of ACT and LCE of all 16 muscles in lockstep
-//!    ([`metab_muscle::step_implicit_lanes`]: backward Euler, each solve started from its
+//!    ([`metab_muscle::MuscleLanes::step`]: backward Euler, each solve started from its
 //!    muscle's extrapolated CE velocity, tolerance [`crate::GaitOptions::implicit`]), and
 //!    the tendon forces F = F_SEE(LMTU⁺ − LCE⁺), which act on the skeleton with the moment
 //!    arms of the paths;
@@ -18,7 +18,7 @@
 //!    mid-step velocity `(q̇ + q̇⁺)/2`.
 
 use metab_energy::{LaneRates, LaneStates};
-use metab_muscle::{step_implicit_lanes, LaneOutput, MuscleState, StepMemo};
+use metab_muscle::{LaneOutput, MuscleState, StepMemo};
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{solve_implicit, MAX_POINTS};
@@ -408,20 +408,21 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 lmtu_next[i] += lmtu0[i];
             }
             let out = &mut self.muscle_out;
-            step_implicit_lanes(
-                model.muscles(),
-                &mut self.muscles,
-                &lmtu_next,
-                stim,
-                h,
-                &opts.implicit,
-                &mut self.memo,
-                out,
-            )
-            .map_err(|(i, e)| GaitError::Muscle {
-                muscle: muscle_name(i),
-                what: format!("at t = {:.4} s: {e}", self.body.time()),
-            })?;
+            model
+                .muscles()
+                .step(
+                    &mut self.muscles,
+                    &lmtu_next,
+                    stim,
+                    h,
+                    &opts.implicit,
+                    &mut self.memo,
+                    out,
+                )
+                .map_err(|(i, e)| GaitError::Muscle {
+                    muscle: muscle_name(i),
+                    what: format!("at t = {:.4} s: {e}", self.body.time()),
+                })?;
             for i in 0..N_MUSCLES {
                 let f = out.fce[i];
                 self.body.set_muscle_force(i, f);

@@ -32,9 +32,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::{activation_step_exact, effective_stim};
 use crate::error::{finite, MuscleError};
+use crate::force_velocity::afactor;
 #[cfg(doc)]
 use crate::force_velocity::ForceVelocity;
-use crate::force_velocity::{afactor, afactor_lanes};
 use crate::params::MuscleParams;
 use crate::see::{see_force, see_force_slope};
 use crate::state::{check_inputs, MuscleState};
@@ -133,7 +133,7 @@ impl StepMemo {
 
     /// Records the CE velocity `vce` (m/s) of the step just taken.
     #[inline(always)]
-    fn push(&mut self, vce: f64) {
+    pub(crate) fn push(&mut self, vce: f64) {
         self.vce_prev3 = self.vce_prev2;
         self.vce_prev2 = self.vce_prev;
         self.vce_prev = self.vce;
@@ -142,7 +142,7 @@ impl StepMemo {
 
     /// `exp(x)`, from the cache if `x` is the exponent of the last call.
     #[inline]
-    fn decay(&mut self, x: f64) -> f64 {
+    pub(crate) fn decay(&mut self, x: f64) -> f64 {
         if x != self.exponent {
             self.exponent = x;
             self.decay = x.exp();
@@ -172,7 +172,7 @@ pub struct StepOutput {
 }
 
 impl Default for StepOutput {
-    /// All zeros (a placeholder for [`step_implicit_batch`]'s output).
+    /// All zeros (a placeholder for [`crate::step_implicit_batch`]'s output).
     fn default() -> Self {
         StepOutput {
             state: MuscleState { act: 0.0, lce: 0.0 },
@@ -198,22 +198,22 @@ impl StepOutput {
 /// `g(lo) < 0 < g(hi)` (or `g` zero at one end): Newton where it stays inside the bracket
 /// and shrinks the step at least by half, bisection otherwise.
 #[derive(Debug, Clone, Copy)]
-struct Bracketed {
-    x: f64,
-    lo: f64,
-    hi: f64,
+pub(crate) struct Bracketed {
+    pub x: f64,
+    pub lo: f64,
+    pub hi: f64,
     /// Last step and the one before (Numerical Recipes' rtsafe rule: take Newton only if
     /// it is less than half the step before last, else bisect).
     dx: f64,
     dx_old: f64,
     last_r: f64,
-    tol: f64,
+    pub tol: f64,
 }
 
 /// `x` clamped into `[lo, hi]` (`lo ≤ hi`), by comparisons (f64::clamp also checks its
 /// bounds); NaN stays NaN.
 #[inline(always)]
-fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
     // (two selects, which compile to a max and a min, rather than nested branches)
     let x = if x < lo { lo } else { x };
     if x > hi {
@@ -223,8 +223,36 @@ fn clamp_into(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// The first part of an iteration of [`Bracketed`] at `x` in `[lo, hi]`, given a finite
+/// residual `r` and slope `dr` there: the bracket narrowed by the sign of `r`, and the
+/// root if `r` is 0 (`x`) or the Newton correction is within `tol` (that correction
+/// applied, clamped into the narrowed bracket). Without branches, so that a loop over
+/// muscles can take it for all of them at once.
+#[inline(always)]
+pub(crate) fn narrow_and_test(
+    x: f64,
+    lo: f64,
+    hi: f64,
+    r: f64,
+    dr: f64,
+    tol: f64,
+) -> (f64, f64, Option<f64>) {
+    let (lo, hi) = if r < 0.0 { (x, hi) } else { (lo, x) };
+    // Converged: the Newton correction is below tolerance (checked before the
+    // bracket test, which a correction smaller than one ulp of x would fail).
+    let step = r / dr;
+    let root = if r == 0.0 {
+        Some(x)
+    } else if dr > 0.0 && step.abs() <= tol {
+        Some(clamp_into(x - step, lo, hi))
+    } else {
+        None
+    };
+    (lo, hi, root)
+}
+
 /// What one iteration of [`Bracketed`] found.
-enum Next {
+pub(crate) enum Next {
     /// The root.
     Root(f64),
     /// Evaluate at the new `x`.
@@ -235,7 +263,7 @@ enum Next {
 
 impl Bracketed {
     #[inline(always)]
-    fn new(lo: f64, hi: f64, x0: f64, tol: f64) -> Self {
+    pub(crate) fn new(lo: f64, hi: f64, x0: f64, tol: f64) -> Self {
         Bracketed {
             x: clamp_into(x0, lo, hi),
             lo,
@@ -249,26 +277,19 @@ impl Bracketed {
 
     /// One iteration, given the residual `r` and its slope `dr` at `self.x`.
     #[inline(always)]
-    fn update(&mut self, r: f64, dr: f64) -> Next {
+    pub(crate) fn update(&mut self, r: f64, dr: f64) -> Next {
         self.last_r = r;
         if !r.is_finite() || !dr.is_finite() {
             return Next::Failed;
         }
         let x = self.x;
-        if r == 0.0 {
-            return Next::Root(x);
+        let (lo, hi, root) = narrow_and_test(x, self.lo, self.hi, r, dr, self.tol);
+        if let Some(root) = root {
+            return Next::Root(root);
         }
-        if r < 0.0 {
-            self.lo = x;
-        } else {
-            self.hi = x;
-        }
-        let (lo, hi, tol) = (self.lo, self.hi, self.tol);
-        // Converged: the Newton correction is below tolerance (checked before the
-        // bracket test, which a correction smaller than one ulp of x would fail).
-        if dr > 0.0 && (r / dr).abs() <= tol {
-            return Next::Root(clamp_into(x - r / dr, lo, hi));
-        }
+        self.lo = lo;
+        self.hi = hi;
+        let tol = self.tol;
         let newton = x - r / dr;
         let use_newton =
             dr > 0.0 && newton > lo && newton < hi && (r / dr).abs() * 2.0 <= self.dx_old.abs();
@@ -288,7 +309,7 @@ impl Bracketed {
         Next::Continue
     }
 
-    fn not_converged(&self, max_iter: u32) -> MuscleError {
+    pub(crate) fn not_converged(&self, max_iter: u32) -> MuscleError {
         MuscleError::NotConverged {
             iterations: max_iter,
             bracket_m: self.hi - self.lo,
@@ -402,7 +423,7 @@ pub fn step_implicit_memo(
 
 /// The input checks of the step functions.
 #[inline]
-fn check_step_inputs(
+pub(crate) fn check_step_inputs(
     state: &MuscleState,
     lmtu_next: f64,
     stim: f64,
@@ -420,6 +441,72 @@ fn check_step_inputs(
     Ok(())
 }
 
+/// The constants of one muscle that an implicit step uses, copied out of
+/// [`MuscleParams`] (and, for `N` muscles at once, kept by constant in
+/// [`crate::MuscleLanes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SolveConstants {
+    pub lce_opt: f64,
+    pub inv_lce_opt: f64,
+    pub inv_width: f64,
+    pub fiso_min: f64,
+    pub fmax: f64,
+    pub arel: f64,
+    pub brel: f64,
+    /// ṼCE(MAX), LCEOPT/s.
+    pub vmax: f64,
+    pub act_min: f64,
+    pub c1: f64,
+    pub c2: f64,
+    pub k_see: f64,
+    pub lslack: f64,
+    pub fasympt: f64,
+    /// [`MuscleParams::eccentric_shape`], by field.
+    pub kappa: f64,
+    pub fa1: f64,
+    pub rho: f64,
+    pub k_per_q: f64,
+    pub lin_fasympt: f64,
+}
+
+impl SolveConstants {
+    pub(crate) fn of(p: &MuscleParams) -> Self {
+        let e = p.eccentric_shape();
+        SolveConstants {
+            lce_opt: p.lce_opt(),
+            inv_lce_opt: p.inv_lce_opt(),
+            inv_width: p.inv_width(),
+            fiso_min: p.spec().fiso_min,
+            fmax: p.fmax(),
+            arel: p.arel(),
+            brel: p.brel(),
+            vmax: p.spec().vmax_lceopt_per_s,
+            act_min: p.act_min(),
+            c1: p.c1(),
+            c2: p.c2(),
+            k_see: p.k_see(),
+            lslack: p.lslack(),
+            fasympt: p.spec().fasympt,
+            kappa: e.kappa,
+            fa1: e.fa1,
+            rho: e.rho,
+            k_per_q: e.k_per_q,
+            lin_fasympt: e.lin_fasympt,
+        }
+    }
+
+    /// [`MuscleParams::fiso_at`], the same operations.
+    #[inline(always)]
+    pub(crate) fn fiso_at(&self, lce: f64) -> (f64, f64) {
+        let (phi, slope) = crate::force_length::fiso_and_slope(
+            lce * self.inv_lce_opt,
+            self.inv_width,
+            self.fiso_min,
+        );
+        (phi, slope * self.inv_lce_opt)
+    }
+}
+
 /// The backward-Euler residual of one muscle over one step, `r(L) = F_CE − F_SEE` (N) with
 /// ACT⁺ fixed, and `dr/dL` (N/m): the force-velocity relation of [`ForceVelocity`]
 /// (concentric hyperbola continued below −vmax, eccentric hyperbola, its tangent line) at
@@ -429,133 +516,191 @@ fn check_step_inputs(
 /// `C = (Fasympt − 1)·FISO·D`, `v_lin = ρ·D`, linear slope `k_per_q·q`
 /// ([`MuscleParams::eccentric_shape`]); unit tests check it against [`ForceVelocity`].
 #[derive(Clone, Copy)]
-struct Residual<'p> {
-    p: &'p MuscleParams,
-    lce0: f64,
-    inv_h: f64,
-    lmtu_next: f64,
+pub(crate) struct Residual {
+    pub k: SolveConstants,
+    pub lce0: f64,
+    pub inv_h: f64,
+    pub lmtu_next: f64,
     /// ACT⁺·FMAX, N.
-    scale: f64,
+    pub scale: f64,
     /// AREL·AFACTOR(ACT⁺).
-    a_base: f64,
+    pub a_base: f64,
 }
 
-impl Residual<'_> {
-    /// `(f, ∂f/∂v, ∂f/∂FISO)` of the normalised force-velocity relation, as
-    /// `ForceVelocity::partials`.
+/// `(f, ∂f/∂v, ∂f/∂FISO)` of one branch of the normalised force-velocity relation.
+type Partials = (f64, f64, f64);
+
+/// What the eccentric branches share: `q = FISO + A*`, `D`, its total FISO derivative and
+/// `v_lin = ρ·D`.
+#[derive(Clone, Copy)]
+struct EccentricTerms {
+    q: f64,
+    d: f64,
+    d_d: f64,
+    v_lin: f64,
+}
+
+impl Residual {
+    /// `(A*, dA*/dFISO)`: AREL·AFACTOR, times FISO beyond LCEOPT.
     #[inline(always)]
-    fn force_velocity(&self, v: f64, phi: f64, beyond: bool) -> (f64, f64, f64) {
-        let p = self.p;
-        let (a, s) = if beyond {
+    fn a_star(&self, phi: f64, beyond: bool) -> (f64, f64) {
+        if beyond {
             (self.a_base * phi, self.a_base)
         } else {
             (self.a_base, 0.0)
-        };
-        let b = p.brel();
-        if v <= 0.0 {
-            // concentric_force, its v and (total) FISO derivatives
-            let inv = 1.0 / (b - v);
-            (
-                (phi * b + a * v) * inv,
-                b * (a + phi) * inv * inv,
-                (b + s * v) * inv,
-            )
-        } else {
-            let e = p.eccentric_shape();
-            let fasympt = p.spec().fasympt;
-            let q = phi + a;
-            let iq = 1.0 / q;
-            let d = e.kappa * phi * iq;
-            // total dD/dFISO = κ·(A* − FISO·dA*/dFISO)/q²
-            let d_d = e.kappa * (a - phi * s) * iq * iq;
-            let v_lin = e.rho * d;
-            if v <= v_lin {
-                // eccentric_force: FISO·Fasympt − C/(v + D)
-                let c = e.fa1 * phi * d;
-                let d_c = e.fa1 * (d + phi * d_d);
-                let inv_vd = 1.0 / (v + d);
-                let c_vd = c * inv_vd;
-                (
-                    fasympt * phi - c_vd,
-                    c_vd * inv_vd,
-                    fasympt - (d_c - c_vd * d_d) * inv_vd,
-                )
+        }
+    }
+
+    /// The concentric hyperbola (continued below −vmax), its v and (total) FISO
+    /// derivatives.
+    #[inline(always)]
+    fn concentric(&self, v: f64, phi: f64, a: f64, s: f64) -> Partials {
+        let b = self.k.brel;
+        let inv = 1.0 / (b - v);
+        (
+            (phi * b + a * v) * inv,
+            b * (a + phi) * inv * inv,
+            (b + s * v) * inv,
+        )
+    }
+
+    #[inline(always)]
+    fn eccentric_terms(&self, phi: f64, a: f64, s: f64) -> EccentricTerms {
+        let k = &self.k;
+        let q = phi + a;
+        let iq = 1.0 / q;
+        let d = k.kappa * phi * iq;
+        // total dD/dFISO = κ·(A* − FISO·dA*/dFISO)/q²
+        let d_d = k.kappa * (a - phi * s) * iq * iq;
+        EccentricTerms {
+            q,
+            d,
+            d_d,
+            v_lin: k.rho * d,
+        }
+    }
+
+    /// The eccentric hyperbola `FISO·Fasympt − C/(v + D)`.
+    #[inline(always)]
+    fn eccentric(&self, v: f64, phi: f64, e: &EccentricTerms) -> Partials {
+        let k = &self.k;
+        let c = k.fa1 * phi * e.d;
+        let d_c = k.fa1 * (e.d + phi * e.d_d);
+        let inv_vd = 1.0 / (v + e.d);
+        let c_vd = c * inv_vd;
+        (
+            k.fasympt * phi - c_vd,
+            c_vd * inv_vd,
+            k.fasympt - (d_c - c_vd * e.d_d) * inv_vd,
+        )
+    }
+
+    /// The eccentric hyperbola's tangent line at `v_lin`.
+    #[inline(always)]
+    fn eccentric_linear(&self, v: f64, phi: f64, s: f64, e: &EccentricTerms) -> Partials {
+        let k = &self.k;
+        let kq = k.k_per_q * e.q;
+        let dv = v - e.v_lin;
+        (
+            k.lin_fasympt * phi + kq * dv,
+            kq,
+            k.lin_fasympt + k.k_per_q * (1.0 + s) * dv - kq * k.rho * e.d_d,
+        )
+    }
+
+    /// `(f, ∂f/∂v, ∂f/∂FISO)` of the normalised force-velocity relation, as
+    /// `ForceVelocity::partials`: only the branch that `v` is on is evaluated, or, with
+    /// `SELECT`, every branch and then the one `v` is on picked (the same values; no
+    /// branches, so that a loop over muscles runs in vector lanes).
+    #[inline(always)]
+    fn force_velocity<const SELECT: bool>(&self, v: f64, phi: f64, beyond: bool) -> Partials {
+        let (a, s) = self.a_star(phi, beyond);
+        if SELECT {
+            let con = self.concentric(v, phi, a, s);
+            let e = self.eccentric_terms(phi, a, s);
+            let ecc = self.eccentric(v, phi, &e);
+            let lin = self.eccentric_linear(v, phi, s, &e);
+            let ecc = if v <= e.v_lin { ecc } else { lin };
+            if v <= 0.0 {
+                con
             } else {
-                // tangent line at v_lin
-                let k = e.k_per_q * q;
-                let dv = v - v_lin;
-                (
-                    e.lin_fasympt * phi + k * dv,
-                    k,
-                    e.lin_fasympt + e.k_per_q * (1.0 + s) * dv - k * e.rho * d_d,
-                )
+                ecc
+            }
+        } else if v <= 0.0 {
+            self.concentric(v, phi, a, s)
+        } else {
+            let e = self.eccentric_terms(phi, a, s);
+            if v <= e.v_lin {
+                self.eccentric(v, phi, &e)
+            } else {
+                self.eccentric_linear(v, phi, s, &e)
             }
         }
     }
 
+    /// `(r, dr/dL)` at CE length `l` (m); `SELECT` as in [`Residual::force_velocity`].
     #[inline(always)]
-    fn eval(&self, l: f64) -> (f64, f64) {
-        let p = self.p;
-        let (phi, phi_per_l) = p.fiso_at(l);
+    pub(crate) fn eval<const SELECT: bool>(&self, l: f64) -> (f64, f64) {
+        let k = &self.k;
+        let (phi, phi_per_l) = k.fiso_at(l);
         let (f, f_v, f_phi) =
-            self.force_velocity((l - self.lce0) * self.inv_h, phi, l > p.lce_opt());
+            self.force_velocity::<SELECT>((l - self.lce0) * self.inv_h, phi, l > k.lce_opt);
         let lsee = self.lmtu_next - l;
-        let (k_see, lslack) = (p.k_see(), p.lslack());
-        let r = self.scale * f - see_force(k_see, lslack, lsee);
+        let r = self.scale * f - see_force(k.k_see, k.lslack, lsee);
         let dr = self.scale * (f_v * self.inv_h + f_phi * phi_per_l)
-            + see_force_slope(k_see, lslack, lsee);
+            + see_force_slope(k.k_see, k.lslack, lsee);
         (r, dr)
     }
 }
 
 /// The residual and the bracket of one step's CE-length solve, given ACT⁺ (inputs
 /// checked): at twice the largest unloaded speed (or more) the continued hyperbola gives
-/// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is slack and the CE
-/// is not shortening, so r > 0. `af` is AFACTOR(ACT⁺).
+/// negative CE force, so r < 0; at the longer of LCE and LMTU⁺ − LSLACK the tendon is
+/// slack and the CE is not shortening, so r > 0. `lce0` is LCE at the start of the step,
+/// `af` is AFACTOR(ACT⁺), `tol_rel` [`ImplicitOptions::tol_lce_rel`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn setup_step<'p>(
-    p: &'p MuscleParams,
-    state: &MuscleState,
+pub(crate) fn setup_step(
+    k: &SolveConstants,
+    lce0: f64,
     act: f64,
     lmtu_next: f64,
     dt: f64,
     inv_dt: f64,
-    opts: &ImplicitOptions,
+    tol_rel: f64,
     lce_guess: f64,
     af: f64,
-) -> (Residual<'p>, Bracketed) {
+) -> (Residual, Bracketed) {
     let lce_guess = if lce_guess.is_finite() {
         lce_guess
     } else {
-        state.lce
+        lce0
     };
-    let lce0 = state.lce;
-    let h = dt * p.lce_opt();
+    let h = dt * k.lce_opt;
     let res = Residual {
-        p,
+        k: *k,
         lce0,
-        inv_h: p.inv_lce_opt() * inv_dt,
+        inv_h: k.inv_lce_opt * inv_dt,
         lmtu_next,
-        scale: act * p.fmax(),
-        a_base: p.arel() * af,
+        scale: act * k.fmax,
+        a_base: k.arel * af,
     };
     // the largest unloaded speed BREL/(AREL·AFACTOR), bounded by ṼCE(MAX) for ACT ≤ 1
     let vmax_top = if af >= 1.0 {
-        p.spec().vmax_lceopt_per_s
+        k.vmax
     } else {
-        p.brel() / res.a_base
+        k.brel / res.a_base
     };
     let lo = lce0 - 2.0 * h * vmax_top;
-    let slack_end = lmtu_next - p.lslack();
+    let slack_end = lmtu_next - k.lslack;
     let hi = if slack_end > lce0 { slack_end } else { lce0 };
-    let b = Bracketed::new(lo, hi, lce_guess, opts.tol_lce_rel * p.lce_opt());
+    let b = Bracketed::new(lo, hi, lce_guess, tol_rel * k.lce_opt);
     (res, b)
 }
 
 /// The error of a step whose LCE⁺ is not positive.
 #[cold]
-fn lce_not_positive(lce: f64) -> MuscleError {
+pub(crate) fn lce_not_positive(lce: f64) -> MuscleError {
     MuscleError::OutOfRange {
         field: "lce",
         value: lce,
@@ -563,32 +708,21 @@ fn lce_not_positive(lce: f64) -> MuscleError {
     }
 }
 
-/// The step's output once LCE⁺ is found.
-#[allow(clippy::too_many_arguments)]
+/// CE velocity (m/s), FCE (N) and FISO once LCE⁺ (`lce`, m) is found, from LCE `lce0`
+/// at the start of the step.
 #[inline(always)]
-fn finish_step(
-    p: &MuscleParams,
-    state: &MuscleState,
-    act: f64,
+pub(crate) fn step_results(
+    k: &SolveConstants,
+    lce0: f64,
     lmtu_next: f64,
-    stim: f64,
-    dt: f64,
     inv_dt: f64,
     lce: f64,
-    iterations: u32,
-) -> Result<StepOutput, MuscleError> {
-    if lce <= 0.0 {
-        return Err(lce_not_positive(lce));
-    }
-    Ok(StepOutput {
-        state: MuscleState { act, lce },
-        vce: (lce - state.lce) * inv_dt,
-        fce: see_force(p.k_see(), p.lslack(), lmtu_next - lce),
-        fiso: p.fiso_at(lce).0,
-        stim,
-        dt,
-        iterations,
-    })
+) -> (f64, f64, f64) {
+    (
+        (lce - lce0) * inv_dt,
+        see_force(k.k_see, k.lslack, lmtu_next - lce),
+        k.fiso_at(lce).0,
+    )
 }
 
 /// The CE-length solve of one step, given ACT⁺ (inputs checked).
@@ -604,294 +738,42 @@ fn solve_step(
     opts: &ImplicitOptions,
     lce_guess: f64,
 ) -> Result<StepOutput, MuscleError> {
+    let k = SolveConstants::of(p);
     let inv_dt = 1.0 / dt;
     let (res, mut b) = setup_step(
-        p,
-        state,
+        &k,
+        state.lce,
         act,
         lmtu_next,
         dt,
         inv_dt,
-        opts,
+        opts.tol_lce_rel,
         lce_guess,
         afactor(act),
     );
     for it in 1..=opts.max_iter {
-        let (r, dr) = res.eval(b.x);
+        let (r, dr) = res.eval::<false>(b.x);
         match b.update(r, dr) {
-            Next::Root(x) => return finish_step(p, state, act, lmtu_next, stim, dt, inv_dt, x, it),
+            Next::Root(lce) => {
+                if lce <= 0.0 {
+                    return Err(lce_not_positive(lce));
+                }
+                let (vce, fce, fiso) = step_results(&k, state.lce, lmtu_next, inv_dt, lce);
+                return Ok(StepOutput {
+                    state: MuscleState { act, lce },
+                    vce,
+                    fce,
+                    fiso,
+                    stim,
+                    dt,
+                    iterations: it,
+                });
+            }
             Next::Continue => {}
             Next::Failed => break,
         }
     }
     Err(b.not_converged(opts.max_iter))
-}
-
-/// [`step_implicit_memo`] for `N` muscles at once, with the same results bit for bit,
-/// written to `out`: the solves advance in lockstep (every muscle's first residual, then
-/// the second of those not yet converged, …), so that the muscles' independent arithmetic
-/// overlaps instead of each solve waiting on its own chain of divisions. (A simulation
-/// calls [`step_implicit_lanes`], which updates the states in place and writes VCE, FCE
-/// and FISO to arrays.)
-///
-/// # Errors
-/// `(i, error)` for a muscle `i` whose step fails (input checks first, then the solves;
-/// the lowest such index), with the errors of [`step_implicit`]. On error no memo's
-/// velocities change and `out` is unspecified.
-#[allow(clippy::too_many_arguments)]
-pub fn step_implicit_batch<const N: usize>(
-    params: &[MuscleParams; N],
-    states: &[MuscleState; N],
-    lmtu_next: &[f64; N],
-    stim: &[f64; N],
-    dt: f64,
-    opts: &ImplicitOptions,
-    memos: &mut [StepMemo; N],
-    out: &mut [StepOutput; N],
-) -> Result<(), (usize, MuscleError)> {
-    let mut next = *states;
-    let mut lanes = LaneOutput::<N>::default();
-    step_implicit_lanes(
-        params, &mut next, lmtu_next, stim, dt, opts, memos, &mut lanes,
-    )?;
-    for i in 0..N {
-        out[i] = StepOutput {
-            state: next[i],
-            vce: lanes.vce[i],
-            fce: lanes.fce[i],
-            fiso: lanes.fiso[i],
-            stim: stim[i],
-            dt,
-            iterations: lanes.iterations[i],
-        };
-    }
-    Ok(())
-}
-
-/// What [`step_implicit_lanes`] reports per muscle, as arrays (the fields of
-/// [`StepOutput`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LaneOutput<const N: usize> {
-    /// ACT⁺ (as in the new states).
-    pub act: [f64; N],
-    /// LCE⁺, m (as in the new states).
-    pub lce: [f64; N],
-    /// CE velocity over the step, m/s (negative while shortening).
-    pub vce: [f64; N],
-    /// CE force = SEE force at the end of the step, N.
-    pub fce: [f64; N],
-    /// FISO at LCE⁺.
-    pub fiso: [f64; N],
-    /// Solver iterations used.
-    pub iterations: [u32; N],
-}
-
-impl<const N: usize> Default for LaneOutput<N> {
-    fn default() -> Self {
-        LaneOutput {
-            act: [0.0; N],
-            lce: [0.0; N],
-            vce: [0.0; N],
-            fce: [0.0; N],
-            fiso: [0.0; N],
-            iterations: [0; N],
-        }
-    }
-}
-
-/// [`step_implicit_batch`] for a simulation: `states` (ACT, LCE of the `N` muscles) are
-/// advanced in place and ACT⁺, LCE⁺, VCE, FCE, FISO and the iteration counts written to
-/// `out`, with
-/// the same bits as [`step_implicit_memo`] muscle by muscle.
-///
-/// # Errors
-/// As [`step_implicit_batch`]; on error `states` and the memos' velocities are unchanged
-/// and `out` is unspecified.
-#[allow(clippy::too_many_arguments)]
-pub fn step_implicit_lanes<const N: usize>(
-    params: &[MuscleParams; N],
-    states: &mut [MuscleState; N],
-    lmtu_next: &[f64; N],
-    stim: &[f64; N],
-    dt: f64,
-    opts: &ImplicitOptions,
-    memos: &mut [StepMemo; N],
-    out: &mut LaneOutput<N>,
-) -> Result<(), (usize, MuscleError)> {
-    if N == 0 {
-        return Ok(());
-    }
-    if !batch_inputs_ok(states, lmtu_next, stim, dt) {
-        for i in 0..N {
-            check_step_inputs(&states[i], lmtu_next[i], stim[i], dt).map_err(|e| (i, e))?;
-        }
-    }
-    let inv_dt = 1.0 / dt;
-    // per muscle: ACT⁺, ACT⁺·FMAX, AREL·AFACTOR(ACT⁺) and the bracket of the solve
-    let mut act = [0.0; N];
-    let mut scale = [0.0; N];
-    let mut a_base = [0.0; N];
-    // (placeholders, each overwritten below before it is used)
-    let mut solves = [Bracketed::new(0.0, 0.0, 0.0, 0.0); N];
-    for i in 0..N {
-        let p = &params[i];
-        let u = effective_stim(stim[i], p.act_min());
-        let decay = memos[i].decay(-(p.c1() * u + p.c2()) * dt);
-        act[i] = u + (states[i].act - u) * decay;
-    }
-    let mut af = [0.0; N];
-    afactor_lanes(&act, &mut af);
-    for i in 0..N {
-        let p = &params[i];
-        let guess = memos[i].lce_guess(states[i].lce, dt);
-        let (res, b) = setup_step(
-            p,
-            &states[i],
-            act[i],
-            lmtu_next[i],
-            dt,
-            inv_dt,
-            opts,
-            guess,
-            af[i],
-        );
-        scale[i] = res.scale;
-        a_base[i] = res.a_base;
-        solves[i] = b;
-    }
-    let residual = |i: usize| Residual {
-        p: &params[i],
-        lce0: states[i].lce,
-        inv_h: params[i].inv_lce_opt() * inv_dt,
-        lmtu_next: lmtu_next[i],
-        scale: scale[i],
-        a_base: a_base[i],
-    };
-    // per muscle: the iteration that found the root (0: none yet); the first iteration
-    // evaluates every muscle, the later ones those still running (ascending)
-    let mut lce = [0.0; N];
-    let found = &mut out.iterations;
-    let mut running = [0usize; N];
-    let mut n_running = 0;
-    if opts.max_iter >= 1 {
-        for i in 0..N {
-            let b = &mut solves[i];
-            let (r, dr) = residual(i).eval(b.x);
-            found[i] = 0;
-            match b.update(r, dr) {
-                Next::Root(x) => {
-                    lce[i] = x;
-                    found[i] = 1;
-                }
-                Next::Continue => {
-                    running[n_running] = i;
-                    n_running += 1;
-                }
-                Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
-            }
-        }
-    } else {
-        *found = [0; N];
-    }
-    for it in 2..=opts.max_iter {
-        if n_running == 0 {
-            break;
-        }
-        let mut kept = 0;
-        for k in 0..n_running {
-            let i = running[k];
-            let b = &mut solves[i];
-            let (r, dr) = residual(i).eval(b.x);
-            match b.update(r, dr) {
-                Next::Root(x) => {
-                    lce[i] = x;
-                    found[i] = it;
-                }
-                Next::Continue => {
-                    running[kept] = i;
-                    kept += 1;
-                }
-                Next::Failed => return Err((i, b.not_converged(opts.max_iter))),
-            }
-        }
-        n_running = kept;
-    }
-    // (the smallest LCE⁺ decides whether any is ≤ 0; an unconverged muscle's is 0)
-    let mut min_lce = f64::INFINITY;
-    for &l in &lce {
-        min_lce = if l < min_lce { l } else { min_lce };
-    }
-    if n_running > 0 || min_lce <= 0.0 {
-        let i = (0..N)
-            .find(|&i| found[i] == 0 || lce[i] <= 0.0)
-            .unwrap_or(0);
-        return Err((
-            i,
-            if found[i] == 0 {
-                solves[i].not_converged(opts.max_iter)
-            } else {
-                lce_not_positive(lce[i])
-            },
-        ));
-    }
-    for i in 0..N {
-        let p = &params[i];
-        out.vce[i] = (lce[i] - states[i].lce) * inv_dt;
-        out.fce[i] = see_force(p.k_see(), p.lslack(), lmtu_next[i] - lce[i]);
-        out.fiso[i] = p.fiso_at(lce[i]).0;
-        states[i] = MuscleState {
-            act: act[i],
-            lce: lce[i],
-        };
-        out.act[i] = act[i];
-        out.lce[i] = lce[i];
-        memos[i].push(out.vce[i]);
-    }
-    Ok(())
-}
-
-/// Whether [`check_step_inputs`] passes for every muscle, by reductions instead of one
-/// test per value (the detailed checks, which name the error, run only when this fails):
-/// a finite sum means every term is finite (an infinity or NaN makes it infinite or NaN;
-/// an overflow of finite terms only sends the batch to the detailed checks), and then
-/// the smallest ACT and LCE must be > 0 and STIM within [0, 1].
-#[inline(always)]
-fn batch_inputs_ok<const N: usize>(
-    states: &[MuscleState; N],
-    lmtu_next: &[f64; N],
-    stim: &[f64; N],
-    dt: f64,
-) -> bool {
-    let (mut sum_act, mut sum_lce, mut sum_lmtu, mut sum_stim) = (0.0, 0.0, 0.0, 0.0);
-    let (mut min_act, mut min_lce) = (f64::INFINITY, f64::INFINITY);
-    // (starting from 0, which is within [0, 1], changes neither test)
-    let (mut min_stim, mut max_stim) = (0.0f64, 0.0f64);
-    for i in 0..N {
-        let s = &states[i];
-        sum_act += s.act;
-        sum_lce += s.lce;
-        sum_lmtu += lmtu_next[i];
-        sum_stim += stim[i];
-        // (comparisons rather than f64::min/max: a NaN is caught by the sums)
-        min_act = if s.act < min_act { s.act } else { min_act };
-        min_lce = if s.lce < min_lce { s.lce } else { min_lce };
-        min_stim = if stim[i] < min_stim {
-            stim[i]
-        } else {
-            min_stim
-        };
-        max_stim = if stim[i] > max_stim {
-            stim[i]
-        } else {
-            max_stim
-        };
-    }
-    (sum_act + sum_lce + sum_lmtu + sum_stim + dt).is_finite()
-        && min_act > 0.0
-        && min_lce > 0.0
-        && min_stim >= 0.0
-        && max_stim <= 1.0
-        && dt > 0.0
 }
 
 /// LCE of the isometric equilibrium (see [`MuscleState::isometric`]).
@@ -946,7 +828,8 @@ mod tests {
     /// The fused residual of the solver gives the values and partial derivatives of the
     /// reference [`ForceVelocity`] on every branch (concentric, continued concentric,
     /// eccentric hyperbola, linear continuation), on both sides of LCEOPT, for every UMB03
-    /// muscle and a range of activations.
+    /// muscle and a range of activations; evaluating every branch and picking one gives
+    /// the same bits as evaluating only the one.
     #[test]
     fn fused_force_velocity_matches_the_reference_relation() {
         let set = umb03_eight().unwrap();
@@ -956,7 +839,7 @@ mod tests {
             for &act in &[0.01, 0.2, 1.0] {
                 let af = afactor(act);
                 let res = Residual {
-                    p,
+                    k: SolveConstants::of(p),
                     lce0: p.lce_opt(),
                     inv_h: 1.0,
                     lmtu_next: 1.0,
@@ -991,7 +874,15 @@ mod tests {
                         3.0 * vlin + 2.0,
                     ] {
                         let want = fv.partials(v);
-                        let got = res.force_velocity(v, phi, beyond);
+                        let got = res.force_velocity::<false>(v, phi, beyond);
+                        // every branch evaluated and one picked: the same bits
+                        let picked = res.force_velocity::<true>(v, phi, beyond);
+                        assert_eq!(
+                            [picked.0, picked.1, picked.2].map(f64::to_bits),
+                            [got.0, got.1, got.2].map(f64::to_bits),
+                            "{} act {act} lrel {lrel} v {v}",
+                            m.name
+                        );
                         let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + y.abs());
                         assert!(
                             close(got.0, want.0) && close(got.1, want.1) && close(got.2, want.2),

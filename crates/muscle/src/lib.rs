@@ -15,9 +15,9 @@
 //! * [`step_implicit`]: backward-Euler step for simulations at dt = 0.5–2 ms, stable where
 //!   the explicit derivative is stiff; returns VCE, FCE and FISO for the energy model
 //!   ([`StepOutput::energy_state`], [`MuscleParams::energy_params`]).
-//! * [`step_implicit_lanes`]: the implicit step of N muscles at once for a simulation
-//!   (states in place, outputs as arrays, [`LaneOutput`]), bit for bit as
-//!   [`step_implicit_memo`] muscle by muscle.
+//! * [`MuscleLanes`]: the implicit step of N muscles at once for a simulation (their
+//!   constants by lane, states in place, outputs as arrays, [`LaneOutput`]), bit for bit
+//!   as [`step_implicit_memo`] muscle by muscle.
 //! * [`umb03_eight`]: the eight muscles of the UMB03 gait model from `models/muscles.json`;
 //!   [`MuscleSet::from_path`] loads any such file.
 //!
@@ -59,6 +59,7 @@ mod error;
 pub mod force_length;
 pub mod force_velocity;
 pub mod implicit;
+mod lanes;
 mod params;
 pub mod presets;
 pub mod see;
@@ -68,9 +69,10 @@ pub use energy::energy_state;
 pub use error::MuscleError;
 pub use force_velocity::ForceVelocity;
 pub use implicit::{
-    step_implicit, step_implicit_batch, step_implicit_from_guess, step_implicit_lanes,
-    step_implicit_memo, ImplicitOptions, LaneOutput, StepMemo, StepOutput,
+    step_implicit, step_implicit_from_guess, step_implicit_memo, ImplicitOptions, StepMemo,
+    StepOutput,
 };
+pub use lanes::{step_implicit_batch, LaneOutput, MuscleLanes, SELECT_FIRST};
 pub use params::{
     MuscleParams, MuscleSpec, TableITimeConstants, TimeConstantRule, DEFAULT_ACT_MIN,
     DEFAULT_ECC_LINEAR_FROM, DEFAULT_FASYMPT, DEFAULT_FISO_MIN, DEFAULT_SEE_STRAIN_AT_FMAX,
