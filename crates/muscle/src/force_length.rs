@@ -16,6 +16,19 @@ pub fn fiso_and_slope(lrel: f64, inv_width: f64, fiso_min: f64) -> (f64, f64) {
     }
 }
 
+/// [`fiso_and_slope`] at CE length `lce` (m) of a muscle with `1/LCEOPT` =
+/// `inv_lce_opt` (1/m): FISO and dFISO/dLCE (1/m).
+#[inline(always)]
+pub fn fiso_and_slope_at_length(
+    lce: f64,
+    inv_lce_opt: f64,
+    inv_width: f64,
+    fiso_min: f64,
+) -> (f64, f64) {
+    let (phi, slope) = fiso_and_slope(lce * inv_lce_opt, inv_width, fiso_min);
+    (phi, slope * inv_lce_opt)
+}
+
 /// FISO of [`fiso_and_slope`] for a parabola half-width `width`.
 #[inline]
 pub fn fiso(lrel: f64, width: f64, fiso_min: f64) -> f64 {

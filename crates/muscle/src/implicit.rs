@@ -140,9 +140,17 @@ impl StepMemo {
         self.vce = vce;
     }
 
+    /// [`activation_step_exact`] from `act` at effective excitation `u` over `dt` s, with
+    /// the decay factor `exp(−(c1·u + c2)·dt)` from the cache ([`StepMemo::decay`]).
+    #[inline(always)]
+    pub(crate) fn act_next(&mut self, u: f64, act: f64, c1: f64, c2: f64, dt: f64) -> f64 {
+        let decay = self.decay(-(c1 * u + c2) * dt);
+        u + (act - u) * decay
+    }
+
     /// `exp(x)`, from the cache if `x` is the exponent of the last call.
     #[inline]
-    pub(crate) fn decay(&mut self, x: f64) -> f64 {
+    fn decay(&mut self, x: f64) -> f64 {
         if x != self.exponent {
             self.exponent = x;
             self.decay = x.exp();
@@ -404,9 +412,7 @@ pub fn step_implicit_memo(
 ) -> Result<StepOutput, MuscleError> {
     check_step_inputs(state, lmtu_next, stim, dt)?;
     let u = effective_stim(stim, p.act_min());
-    // activation_step_exact with the decay factor from the memo
-    let decay = memo.decay(-(p.c1() * u + p.c2()) * dt);
-    let act = u + (state.act - u) * decay;
+    let act = memo.act_next(u, state.act, p.c1(), p.c2(), dt);
     let out = solve_step(
         p,
         state,
@@ -495,15 +501,15 @@ impl SolveConstants {
         }
     }
 
-    /// [`MuscleParams::fiso_at`], the same operations.
+    /// [`MuscleParams::fiso_at`].
     #[inline(always)]
     pub(crate) fn fiso_at(&self, lce: f64) -> (f64, f64) {
-        let (phi, slope) = crate::force_length::fiso_and_slope(
-            lce * self.inv_lce_opt,
+        crate::force_length::fiso_and_slope_at_length(
+            lce,
+            self.inv_lce_opt,
             self.inv_width,
             self.fiso_min,
-        );
-        (phi, slope * self.inv_lce_opt)
+        )
     }
 }
 

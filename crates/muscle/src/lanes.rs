@@ -197,13 +197,11 @@ impl<const N: usize> MuscleLanes<N> {
         }
         let c = &self.c;
         let inv_dt = 1.0 / dt;
-        // 1. ACT⁺ (activation_step_exact with the decay factor from the memo), LCE at
-        //    the start and the starting guess of each solve
+        // 1. ACT⁺, LCE at the start and the starting guess of each solve
         let (mut act, mut lce0, mut guess) = ([0.0; N], [0.0; N], [0.0; N]);
         for i in 0..N {
             let u = effective_stim(stim[i], c.act_min[i]);
-            let decay = memos[i].decay(-(c.c1[i] * u + c.c2[i]) * dt);
-            act[i] = u + (states[i].act - u) * decay;
+            act[i] = memos[i].act_next(u, states[i].act, c.c1[i], c.c2[i], dt);
             lce0[i] = states[i].lce;
             guess[i] = memos[i].lce_guess(lce0[i], dt);
         }
@@ -212,7 +210,7 @@ impl<const N: usize> MuscleLanes<N> {
 
         // 2. every muscle's bracket and first residual, and LCE⁺ of the muscles whose
         //    first Newton correction is within the tolerance (iteration 1)
-        let (mut x, mut lo, mut hi) = ([0.0; N], [0.0; N], [0.0; N]);
+        let (mut x, mut lo, mut hi, mut tol) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
         let (mut r, mut dr, mut scale, mut a_base) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
         let mut lce = [0.0; N];
         let found = &mut out.iterations;
@@ -233,14 +231,13 @@ impl<const N: usize> MuscleLanes<N> {
             let done = ri.is_finite() & dri.is_finite() & root.is_some();
             lce[i] = if done { root.unwrap_or(0.0) } else { 0.0 };
             found[i] = done as u32;
-            (x[i], lo[i], hi[i]) = (b.x, b.lo, b.hi);
+            (x[i], lo[i], hi[i], tol[i]) = (b.x, b.lo, b.hi, b.tol);
             (r[i], dr[i], scale[i], a_base[i]) = (ri, dri, res.scale, res.a_base);
         }
-        let tol = |i: usize| opts.tol_lce_rel * c.lce_opt[i];
         if opts.max_iter == 0 {
             return Err((
                 0,
-                Bracketed::new(lo[0], hi[0], x[0], tol(0)).not_converged(0),
+                Bracketed::new(lo[0], hi[0], x[0], tol[0]).not_converged(0),
             ));
         }
 
@@ -261,7 +258,7 @@ impl<const N: usize> MuscleLanes<N> {
                 continue;
             }
             // (the bracket of setup_step, with x already in it)
-            let mut b = Bracketed::new(lo[i], hi[i], x[i], tol(i));
+            let mut b = Bracketed::new(lo[i], hi[i], x[i], tol[i]);
             match b.update(r[i], dr[i]) {
                 Next::Root(l) => {
                     lce[i] = l;

@@ -420,15 +420,15 @@ impl MuscleParams {
         &self.ecc
     }
     /// FISO and dFISO/dLCE (1/m) at CE length `lce` (m): the force-length parabola
-    /// ([`crate::force_length::fiso_and_slope`]) of this muscle.
+    /// ([`crate::force_length::fiso_and_slope_at_length`]) of this muscle.
     #[inline]
     pub fn fiso_at(&self, lce: f64) -> (f64, f64) {
-        let (phi, slope) = crate::force_length::fiso_and_slope(
-            lce * self.inv_lce_opt,
+        crate::force_length::fiso_and_slope_at_length(
+            lce,
+            self.inv_lce_opt,
             self.inv_width,
             self.spec.fiso_min,
-        );
-        (phi, slope * self.inv_lce_opt)
+        )
     }
     /// The energy-model parameters of this muscle (%FT and mass), for
     /// [`metab_energy::rates`].
