@@ -63,7 +63,7 @@ pub mod winter;
 pub use error::GaitError;
 pub use excitation::BlockExcitation;
 pub use model::{ContactKind, GaitModel, GaitOptions, DEFAULT_MODEL_PATH, MJCONTACT_MODEL_PATH};
-pub use params::{InitialState, SimOptions, StepParams};
+pub use params::{InitialState, SimOptions, StepParams, DEFAULT_GRF_LIMIT_BW};
 pub use sim::{mirror, EnergyLedger, GaitSim, GaitState, MuscleLedger, StepReport};
 pub use simulate::{
     simulate, FootEvents, GroundTouch, MuscleEnergyReport, Outcome, Trajectory,

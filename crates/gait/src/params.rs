@@ -218,7 +218,17 @@ pub struct SimOptions {
     pub non_foot_margin_m: f64,
     /// Record a trajectory. Default `None`.
     pub record: Option<RecordOptions>,
+    /// Vertical ground reaction force (both feet together) above which
+    /// [`Outcome::grf_excess_bw_s`](crate::Outcome::grf_excess_bw_s) accumulates, body
+    /// weights. Default [`DEFAULT_GRF_LIMIT_BW`].
+    pub grf_limit_bw: f64,
 }
+
+/// Default limit of the vertical GRF, body weights: 1.4 BW, the upper bound of the
+/// ground-reaction-force measure in SCONE's gait optimisations of the H0918 model
+/// (`MeasureGait10Grf.scone`, a `ReactionForceMeasure` range penalty); people walking at
+/// 1.2 m/s peak at about 1.1–1.2 BW (Winter 2009).
+pub const DEFAULT_GRF_LIMIT_BW: f64 = 1.4;
 
 impl Default for SimOptions {
     fn default() -> Self {
@@ -228,6 +238,7 @@ impl Default for SimOptions {
             stop_on_fall: true,
             non_foot_margin_m: 0.05,
             record: None,
+            grf_limit_bw: DEFAULT_GRF_LIMIT_BW,
         }
     }
 }
@@ -247,6 +258,12 @@ impl SimOptions {
         }
         if !self.fall_hip_height_m.is_finite() || !self.non_foot_margin_m.is_finite() {
             return Err(GaitError::InvalidOptions("heights must be finite".into()));
+        }
+        if !(self.grf_limit_bw > 0.0 && self.grf_limit_bw.is_finite()) {
+            return Err(GaitError::InvalidOptions(format!(
+                "grf_limit_bw = {} must be positive and finite",
+                self.grf_limit_bw
+            )));
         }
         if let Some(r) = self.record {
             if r.every == 0 {

@@ -132,6 +132,13 @@ pub struct Outcome {
     /// over its heel and toe without sliding has none).
     #[serde(default)]
     pub foot_slip_m: f64,
+    /// Largest vertical ground reaction force, both feet together, body weights.
+    #[serde(default)]
+    pub peak_vertical_grf_bw: f64,
+    /// Time integral of the vertical ground reaction force (both feet together) above
+    /// [`SimOptions::grf_limit_bw`], BW·s (0 for a step that stays below the limit).
+    #[serde(default)]
+    pub grf_excess_bw_s: f64,
     /// Time the hip fell below [`SimOptions::fall_hip_height_m`], if it did.
     pub fell_at_s: Option<f64>,
     /// Steps taken.
@@ -232,9 +239,16 @@ pub struct FootEvents {
     pub touchdown_s: Option<f64>,
 }
 
-/// Follows the feet over a run: [`FootEvents`] of the first step and the foot slip.
+/// Follows the feet over a run: [`FootEvents`] of the first step, the foot slip, and the
+/// vertical ground reaction force's peak and excess over a limit.
 struct FootTracker {
     events: FootEvents,
+    /// Body weight, N.
+    weight_n: f64,
+    /// Limit of the vertical GRF for [`Outcome::grf_excess_bw_s`], N.
+    grf_limit_n: f64,
+    peak_grf_n: f64,
+    grf_excess_n_s: f64,
     /// The left foot has borne weight (the double support that opens the step).
     left_loaded_once: bool,
     slip_m: f64,
@@ -243,19 +257,30 @@ struct FootTracker {
 }
 
 impl FootTracker {
-    fn new(x: [f64; 4]) -> Self {
+    fn new(x: [f64; 4], weight_n: f64, grf_limit_bw: f64) -> Self {
         FootTracker {
             events: FootEvents::default(),
+            weight_n,
+            grf_limit_n: grf_limit_bw * weight_n,
+            peak_grf_n: 0.0,
+            grf_excess_n_s: 0.0,
             left_loaded_once: false,
             slip_m: 0.0,
             x,
         }
     }
 
-    /// One step taken, ending at `t`: its ground forces `[x, z]` per point (heel_r, toe_r,
-    /// heel_l, toe_l) and the points' horizontal positions; `first_step` while `t` is
-    /// within the first step.
-    fn observe(&mut self, t: f64, first_step: bool, force: &[[f64; 2]; 4], x: &[f64; 4]) {
+    /// One step of `h` seconds taken, ending at `t`: its ground forces `[x, z]` per point
+    /// (heel_r, toe_r, heel_l, toe_l) and the points' horizontal positions; `first_step`
+    /// while `t` is within the first step.
+    fn observe(&mut self, t: f64, h: f64, first_step: bool, force: &[[f64; 2]; 4], x: &[f64; 4]) {
+        let fz = force[0][1] + force[1][1] + force[2][1] + force[3][1];
+        if fz > self.peak_grf_n {
+            self.peak_grf_n = fz;
+        }
+        if fz > self.grf_limit_n {
+            self.grf_excess_n_s += (fz - self.grf_limit_n) * h;
+        }
         for k in 0..4 {
             if force[k][1] > POINT_LOADED_N {
                 self.slip_m += (x[k] - self.x[k]).abs();
@@ -316,7 +341,11 @@ pub fn simulate<P: PhysicsModel>(
     let mut fell = None;
     let (mut unconverged, mut max_it) = (0, 0);
     let mut steps = 0;
-    let mut feet = FootTracker::new(std::array::from_fn(|k| sim.body().site(k)[0]));
+    let mut feet = FootTracker::new(
+        std::array::from_fn(|k| sim.body().site(k)[0]),
+        model.body_mass_kg() * planar::GRAVITY,
+        opts.grf_limit_bw,
+    );
     for n in 0..n_steps {
         let t = n as f64 * h;
         stim_at(
@@ -358,6 +387,7 @@ pub fn simulate<P: PhysicsModel>(
         let sites: [f64; 4] = std::array::from_fn(|k| sim.body().site(k)[0]);
         feet.observe(
             sim.time(),
+            h,
             sim.time() <= params.step_duration_s,
             &rep.contact_force_n,
             &sites,
@@ -418,6 +448,8 @@ pub fn simulate<P: PhysicsModel>(
         non_foot_contact: touch,
         foot_events: feet.events,
         foot_slip_m: feet.slip_m,
+        peak_vertical_grf_bw: feet.peak_grf_n / feet.weight_n,
+        grf_excess_bw_s: feet.grf_excess_n_s / feet.weight_n,
         fell_at_s: fell,
         steps,
         contact_unconverged_steps: unconverged,
@@ -427,4 +459,25 @@ pub fn simulate<P: PhysicsModel>(
         ledger,
         trajectory: traj,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand-built trace: 0.2 s at 1 BW, then 0.05 s at 2 BW (one foot), at h = 1 ms.
+    #[test]
+    fn foot_tracker_finds_the_grf_peak_and_its_excess_over_the_limit() {
+        let weight = 700.0;
+        let mut f = FootTracker::new([0.0; 4], weight, 1.4);
+        let h = 1e-3;
+        for n in 0..250 {
+            let fz = if n < 200 { weight } else { 2.0 * weight };
+            let force = [[0.0, fz / 2.0], [0.0, fz / 2.0], [0.0, 0.0], [0.0, 0.0]];
+            f.observe((n + 1) as f64 * h, h, true, &force, &[0.0; 4]);
+        }
+        assert!((f.peak_grf_n / weight - 2.0).abs() < 1e-12);
+        // 50 steps of (2 − 1.4) BW × 1 ms
+        assert!((f.grf_excess_n_s / weight - 0.03).abs() < 1e-12);
+    }
 }

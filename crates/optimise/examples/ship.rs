@@ -123,7 +123,7 @@ fn main() -> Result<(), Error> {
         "load_average_1min_start_end": summary.load_average,
         "stop": summary.stop,
         "best_cost": summary.best_cost,
-        "cost_terms_periodicity_speed_cot_borrowed_touchdown_slip": e.terms,
+        "cost_terms_periodicity_speed_cot_borrowed_touchdown_slip_grf": e.terms,
         "meets_targets": summary.meets_targets,
         "winter_correlation_hip_knee_ankle": summary.winter_correlation_hip_knee_ankle,
         "periodicity": e.summary.as_ref().map(|s| s.periodicity),

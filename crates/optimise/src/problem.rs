@@ -42,6 +42,12 @@
 //!   3.3 m/s and let friction brake it (0.22 m of slip, 8.9 J of friction loss per step,
 //!   measured on the step shipped before 2026-12-13). Like `B`, additions to the paper's
 //!   objective, reported separately.
+//! * A ground-reaction-force term, SCONE's (`ReactionForceMeasure`, H0918 gait
+//!   optimisations): `w_g·(1/T)∫max(0, F_z/BW − 1.4) dt`, the time-mean of the vertical
+//!   GRF of both feet above 1.4 body weights, with SCONE's weight ratio (w_g = 100 per
+//!   J/(kg·m) of CoT). People land with a first peak of 1.1–1.2 BW; without the term the
+//!   optimiser landed on a stiff leg and let the contact law's damping absorb the
+//!   collision (peaks of 2.5–3.4 BW, measured). Zero for a step within the limit.
 //! * [`Objective::TrackWinter`] replaces the CoT term with the mean squared difference to
 //!   Winter's hip, knee and ankle angles: a start stage for `--init`, never the final
 //!   objective.
@@ -57,7 +63,7 @@ use metab_gait::physics::{PhysicsModel, PlanarBody};
 use metab_gait::winter::WinterGait;
 use metab_gait::{
     mirror, simulate, BlockExcitation, GaitModel, GaitState, InitialState, Outcome, SimOptions,
-    StepParams,
+    StepParams, DEFAULT_GRF_LIMIT_BW,
 };
 use serde::{Deserialize, Serialize};
 
@@ -117,7 +123,15 @@ pub struct CostWeights {
     /// Weight of the foot-slip term `(slip beyond grace / scale)²` (see
     /// [`WalkSettings::slip_grace_m`]). Default 1.
     pub slip: f64,
+    /// Weight of the ground-reaction-force term: the time-mean of the vertical GRF above
+    /// [`WalkSettings::grf_limit_bw`], in body weights. Default [`DEFAULT_GRF_WEIGHT`].
+    pub grf: f64,
 }
+
+/// Default weight of the GRF term, per body weight of mean excess: 100, SCONE's ratio in
+/// its H0918 gait optimisations (`MeasureGait10Grf.scone`: `ReactionForceMeasure` range
+/// penalty weight 10 beside an effort measure of weight 0.1 in J/(kg·m)).
+pub const DEFAULT_GRF_WEIGHT: f64 = 100.0;
 
 impl Default for CostWeights {
     fn default() -> Self {
@@ -128,6 +142,7 @@ impl Default for CostWeights {
             borrowed: 1.0,
             touchdown: 1.0,
             slip: 1.0,
+            grf: DEFAULT_GRF_WEIGHT,
         }
     }
 }
@@ -218,6 +233,13 @@ pub struct WalkSettings {
     pub slip_grace_m: f64,
     /// Scale of the foot-slip term, m. Default 0.01.
     pub slip_scale_m: f64,
+    /// Vertical GRF (both feet together) above which the GRF term charges, body weights.
+    /// Default [`DEFAULT_GRF_LIMIT_BW`] (1.4, SCONE's limit; people peak at 1.1–1.2 BW).
+    ///
+    /// Without it the optimiser lands on a stiff leg and lets the ground's damping take the
+    /// step's collision: a heel-and-toe slap of 3.35 BW 56 ms after heel strike on the best
+    /// step at 0.52 s of 2026-12-19 (measured), with the trailing foot already unloaded.
+    pub grf_limit_bw: f64,
     /// Objective term of the clean-step cost. Default [`Objective::Cot`].
     pub objective: Objective,
     /// Scale of the Winter tracking error ([`Objective::TrackWinter`]), degrees: a mean
@@ -242,6 +264,7 @@ impl Default for WalkSettings {
             touchdown_scale_s: 0.01,
             slip_grace_m: 0.02,
             slip_scale_m: 0.01,
+            grf_limit_bw: DEFAULT_GRF_LIMIT_BW,
             objective: Objective::Cot,
             tracking_scale_deg: 5.0,
         }
@@ -297,6 +320,12 @@ impl WalkSettings {
         {
             return bad("slip grace must be >= 0 and its scale > 0".into());
         }
+        if !(self.grf_limit_bw > 0.0 && self.grf_limit_bw.is_finite()) {
+            return bad(format!(
+                "GRF limit {} BW must be positive and finite",
+                self.grf_limit_bw
+            ));
+        }
         if [
             w.periodicity,
             w.speed,
@@ -304,6 +333,7 @@ impl WalkSettings {
             w.borrowed,
             w.touchdown,
             w.slip,
+            w.grf,
         ]
         .iter()
         .any(|v| !(v.is_finite() && *v >= 0.0))
@@ -415,7 +445,14 @@ pub struct StepSummary {
     /// Foot slip, m ([`Outcome::foot_slip_m`]).
     #[serde(default)]
     pub foot_slip_m: f64,
+    /// Largest vertical GRF, both feet together, body weights
+    /// ([`Outcome::peak_vertical_grf_bw`]).
+    #[serde(default)]
+    pub peak_vertical_grf_bw: f64,
 }
+
+/// Number of clean-step cost terms ([`Evaluation::terms`]).
+pub const N_TERMS: usize = 7;
 
 /// The result of one evaluation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -425,8 +462,9 @@ pub struct Evaluation {
     /// Tier of the staged cost.
     pub tier: Tier,
     /// Clean-step cost terms before the soft cap:
-    /// `[w_p·P, w_v·speed, w_c·CoT (or tracking), w_b·B, w_t·early touchdown, w_s·slip]`.
-    pub terms: Option<[f64; 6]>,
+    /// `[w_p·P, w_v·speed, w_c·CoT (or tracking), w_b·B, w_t·early touchdown, w_s·slip,
+    /// w_g·GRF excess]`.
+    pub terms: Option<[f64; N_TERMS]>,
     /// Step numbers (absent after a simulation error).
     pub summary: Option<StepSummary>,
     /// The simulation error, if any.
@@ -659,6 +697,7 @@ impl WalkProblem {
                 every: TRACKING_EVERY,
                 detail: false,
             }),
+            grf_limit_bw: self.settings.grf_limit_bw,
             ..SimOptions::default()
         }
     }
@@ -767,6 +806,7 @@ impl WalkProblem {
             touchdown_before_end_s,
             heel_strike_s,
             foot_slip_m: o.foot_slip_m,
+            peak_vertical_grf_bw: o.peak_vertical_grf_bw,
         };
         let fail_t = match (o.fell_at_s, o.non_foot_contact.as_ref().map(|g| g.time_s)) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -800,6 +840,7 @@ impl WalkProblem {
                     w.borrowed * borrowed,
                     w.touchdown * (early.powi(2) + late.powi(2)) / s.touchdown_scale_s.powi(2),
                     w.slip * ((o.foot_slip_m - s.slip_grace_m).max(0.0) / s.slip_scale_m).powi(2),
+                    w.grf * o.grf_excess_bw_s / t,
                 ];
                 let raw: f64 = terms.iter().sum();
                 if !raw.is_finite() {

@@ -183,7 +183,7 @@ fn emg_outcome(p: &WalkProblem) -> (metab_gait::StepParams, metab_gait::Outcome)
 }
 
 #[test]
-fn late_heel_strike_early_touchdown_and_foot_slip_are_charged_beyond_their_grace() {
+fn late_heel_strike_early_touchdown_foot_slip_and_grf_are_charged_beyond_their_grace() {
     let p = problem();
     let s = WalkSettings::default();
     let (params, mut o) = emg_outcome(&p);
@@ -222,6 +222,12 @@ fn late_heel_strike_early_touchdown_and_foot_slip_are_charged_beyond_their_grace
     assert_eq!(term(&o, 5), 0.0);
     o.foot_slip_m = 0.05;
     assert!((term(&o, 5) - 9.0).abs() < 1e-9);
+    // GRF: 0.02 BW·s above the limit over the step is a mean excess of 0.02/T BW
+    o.grf_excess_bw_s = 0.0;
+    assert_eq!(term(&o, 6), 0.0);
+    o.grf_excess_bw_s = 0.02;
+    let want = s.weights.grf * 0.02 / t;
+    assert!((term(&o, 6) - want).abs() < 1e-9 * want);
     let e = p.score(&params, &o).unwrap();
     let sum: f64 = e.terms.unwrap().iter().sum();
     assert!((e.cost - C_FALL * (1.0 - (-sum / C_FALL).exp())).abs() < 1e-9);
