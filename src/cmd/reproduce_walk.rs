@@ -69,6 +69,7 @@ pub fn run(
                 gait.display()
             ),
             rows: Vec::new(),
+            notes: Vec::new(),
         };
         return Ok((section, walking));
     }
@@ -218,6 +219,7 @@ fn section(
                 )),
         ),
         rows,
+        notes: Vec::new(),
     }
 }
 
@@ -238,6 +240,9 @@ pub fn markdown(report: &Report) -> String {
     for s in &report.sections {
         let _ = writeln!(md, "## {}\n", cell(&s.title));
         let _ = writeln!(md, "Protocol: {}\n", cell(&s.protocol));
+        for n in &s.notes {
+            let _ = writeln!(md, "Note: {}\n", cell(n));
+        }
         if s.rows.is_empty() {
             md.push_str("_No rows._\n\n");
             continue;

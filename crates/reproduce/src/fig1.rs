@@ -21,7 +21,9 @@
 
 use std::collections::BTreeMap;
 
-use metab_energy::{rates, EnergyOptions, EnergyParams, MuscleMass, MUSCLE_DENSITY_KG_PER_M3};
+use metab_energy::{
+    rates, EnergyOptions, EnergyParams, MuscleMass, MUSCLE_DENSITY_KG_PER_M3, SPECIFIC_TENSION_PA,
+};
 use metab_muscle::{MuscleParams, MuscleSet};
 use serde::Serialize;
 
@@ -83,6 +85,10 @@ pub struct Fig1Muscle {
     pub peak_efficiency_ramp_anaerobic: f64,
     /// Peak initial efficiency (S = 1.0) with the mass from the alternative specific tension.
     pub peak_efficiency_alt_tension_anaerobic: f64,
+    /// CE work rate ẇ at the S = 1.0 peak, W/kg.
+    pub peak_work_rate_w_per_kg: f64,
+    /// Heat rate ḣAM + ḣSL (S = 1.0) at the S = 1.0 peak, W/kg.
+    pub peak_heat_rate_w_per_kg: f64,
 }
 
 /// Initial efficiency ẇ/(ḣ + ẇ) at LCEOPT and shortening speed `s` LCEOPT/s (> 0).
@@ -161,6 +167,8 @@ pub fn isovelocity_shortening(
         peak_efficiency_aerobic: 0.0,
         peak_efficiency_ramp_anaerobic: 0.0,
         peak_efficiency_alt_tension_anaerobic: 0.0,
+        peak_work_rate_w_per_kg: 0.0,
+        peak_heat_rate_w_per_kg: 0.0,
     };
     for i in 0..n {
         let x = i as f64 / (n - 1) as f64;
@@ -189,6 +197,9 @@ pub fn isovelocity_shortening(
     let (s_peak, peak) = golden_max(|s| efficiency_at(p, &e, &an, s), 0.0, vmax, tol);
     out.peak_efficiency_anaerobic = peak;
     out.peak_v_over_vmax_anaerobic = s_peak / vmax;
+    let at_peak = tetanic_rates(p, &e, &an, p.lce_opt(), -s_peak);
+    out.peak_work_rate_w_per_kg = at_peak.work_rate;
+    out.peak_heat_rate_w_per_kg = at_peak.heat();
     out.peak_efficiency_aerobic = golden_max(|s| efficiency_at(p, &e, &ae, s), 0.0, vmax, tol).1;
     out.peak_efficiency_ramp_anaerobic = golden_max(
         |s| ramp_efficiency(p, &e, &an, s, proto.ramp_lceopt),
@@ -330,13 +341,66 @@ pub fn section(results: &BTreeMap<String, Fig1Muscle>, proto: &Fig1Protocol) -> 
         protocol: format!(
             "STIM = ACT = 1 at LCEOPT, CE speed imposed, {} speeds 0..vmax (vmax = BREL/AREL = 12 LCEOPT/s); \
              initial efficiency = work rate/(heat + work rate) at the start of the ramp; peak by golden section. \
-             Checks: ratio of integrals over a {:.2} LCEOPT ramp centred on LCEOPT; mass from sigma = {:.2} MPa.",
+             Muscle mass from the model's specific tension, sigma = {:.2} MPa, in every row but one check. \
+             Checks: ratio of integrals over a {:.2} LCEOPT ramp centred on LCEOPT; the peak with the mass from sigma = {:.2} MPa.",
             proto.points,
+            SPECIFIC_TENSION_PA / 1e6,
             proto.ramp_lceopt,
             proto.alt_specific_tension_pa / 1e6
         ),
         rows,
+        notes: results
+            .get(FIG1_MUSCLES[0])
+            .map(|r| vec![paper_consistency_note(r, proto)])
+            .unwrap_or_default(),
     }
+}
+
+/// Peak initial efficiency after scaling the work per kg by `k` (mass ∝ 1/σ: heat per kg
+/// does not depend on σ, work per kg is (σ/ρ)·(FCE/FMAX)·Ṽ) or the heat by `k_heat` (S):
+/// at the speed that maximises ẇ/(ḣ + ẇ) the ratio ḣ/ẇ is smallest, and scaling either
+/// term by a constant keeps that speed, so `e' = k·e / (k·e + k_heat·(1 − e))`.
+pub fn rescaled_peak_efficiency(e: f64, k_work: f64, k_heat: f64) -> f64 {
+    k_work * e / (k_work * e + k_heat * (1.0 - e))
+}
+
+/// Why the paper's Fig. 1 numbers cannot all follow from its own constants, with the
+/// arithmetic, for muscle result `r` (the report's note).
+pub fn paper_consistency_note(r: &Fig1Muscle, proto: &Fig1Protocol) -> String {
+    let k = proto.alt_specific_tension_pa / SPECIFIC_TENSION_PA;
+    let (e, paper) = (r.peak_efficiency_anaerobic, PAPER_PEAK_ANAEROBIC);
+    let s_aer = EnergyOptions::aerobic().aerobic_factor / EnergyOptions::anaerobic().aerobic_factor;
+    let needed_ratio = (1.0 - paper) / paper;
+    let ratio = r.peak_heat_rate_w_per_kg / r.peak_work_rate_w_per_kg;
+    format!(
+        "Why the paper's Fig. 1 numbers cannot all follow from its constants (soleus). Heat per kg does not depend \
+         on sigma and work per kg is (sigma/rho)(FCE/FMAX)V, so with sigma x{k:.1} the peak efficiency is exactly \
+         {k:.0}e/({k:.0}e + 1 - e) of the peak e at {s0:.2} MPa (the speed of the peak does not move); S = {s_aer:.1} gives \
+         e/(e + {s_aer:.1}(1 - e)). The paper's {paper:.2} implies {p_alt:.3} at {s1:.2} MPa (it reports {pa:.2}; {pa:.2} \
+         would need {inv:.3} at {s0:.2} MPa) and {p_aer:.3} aerobic (it reports {paer:.2}: consistent). Ours: {e:.3} \
+         gives {o_alt:.3} (the sigma row measures {m_alt:.3}) and {o_aer:.3} (measured {m_aer:.3}). {paper:.2} needs \
+         heat/work = {needed_ratio:.3} at the best speed; at {v:.3} vmax the published constants give work {w:.1} W/kg \
+         and heat {h:.1} W/kg (hAM = 1.28 %FT + 25 = {ham:.1} plus shortening heat), heat/work = {ratio:.3}: the heat \
+         would have to be {more:.0} % higher, or the work {less:.0} % lower (sigma = {s_need:.3} MPa).",
+        s0 = SPECIFIC_TENSION_PA / 1e6,
+        s1 = proto.alt_specific_tension_pa / 1e6,
+        p_alt = rescaled_peak_efficiency(paper, k, 1.0),
+        pa = PAPER_PEAK_ALT_TENSION,
+        inv = rescaled_peak_efficiency(PAPER_PEAK_ALT_TENSION, 1.0 / k, 1.0),
+        p_aer = rescaled_peak_efficiency(paper, 1.0, s_aer),
+        paer = PAPER_PEAK_AEROBIC,
+        o_alt = rescaled_peak_efficiency(e, k, 1.0),
+        m_alt = r.peak_efficiency_alt_tension_anaerobic,
+        o_aer = rescaled_peak_efficiency(e, 1.0, s_aer),
+        m_aer = r.peak_efficiency_aerobic,
+        v = r.peak_v_over_vmax_anaerobic,
+        w = r.peak_work_rate_w_per_kg,
+        h = r.peak_heat_rate_w_per_kg,
+        ham = metab_energy::heat::h_am_max(r.ft_percent),
+        more = 100.0 * (needed_ratio / ratio - 1.0),
+        less = 100.0 * (1.0 - ratio / needed_ratio),
+        s_need = SPECIFIC_TENSION_PA / 1e6 * ratio / needed_ratio,
+    )
 }
 
 /// The four panels of Fig. 1 (A–D) for the Fig. 1 muscles.

@@ -17,7 +17,7 @@
 
 use std::collections::BTreeMap;
 
-use metab_energy::{rates, EnergyOptions};
+use metab_energy::{heat, rates, EnergyOptions, MUSCLE_DENSITY_KG_PER_M3, SPECIFIC_TENSION_PA};
 use metab_muscle::{MuscleParams, MuscleSet};
 use serde::Serialize;
 
@@ -63,6 +63,9 @@ pub struct Fig2Muscle {
     pub total_j_per_kg: Vec<f64>,
     /// Work on CE / heat.
     pub work_heat_ratio: Vec<f64>,
+    /// Activation + maintenance heat over the stretch at the fastest speed, J/kg (the rest
+    /// of that speed's heat is lengthening heat).
+    pub fastest_am_heat_j_per_kg: f64,
 }
 
 /// Work on the CE, heat and total (J/kg) for a stretch of `stretch` LCEOPT from LCEOPT at
@@ -86,6 +89,51 @@ pub fn stretch_energy(p: &MuscleParams, v_rel: f64, stretch: f64) -> (f64, f64, 
         64,
     ) / speed;
     (work, heat, total)
+}
+
+/// Activation + maintenance heat (S = 1.0, J/kg) over the stretch of [`stretch_energy`].
+pub fn stretch_am_heat(p: &MuscleParams, v_rel: f64, stretch: f64) -> f64 {
+    let e = p.energy_params();
+    let o = EnergyOptions::anaerobic();
+    let (a, b) = (p.lce_opt(), p.lce_opt() * (1.0 + stretch));
+    simpson(
+        |l| {
+            let r = rates(&e, &o, &tetanic_state(p, l, v_rel));
+            r.activation_heat + r.maintenance_heat
+        },
+        a,
+        b,
+        64,
+    ) / (v_rel * p.lce_opt())
+}
+
+/// Why the paper's "work ≈ 2 × heat" cannot follow from its constants, with the
+/// arithmetic at the fastest stretch, for muscle `name` with result `r` (the report's note).
+pub fn paper_consistency_note(name: &str, r: &Fig2Muscle, proto: &Fig2Protocol) -> Option<String> {
+    let (w, h) = (*r.work_j_per_kg.last()?, *r.heat_j_per_kg.last()?);
+    let am = r.fastest_am_heat_j_per_kg;
+    let sl = h - am;
+    let sigma_over_rho = SPECIFIC_TENSION_PA / MUSCLE_DENSITY_KG_PER_M3;
+    let force = w / (sigma_over_rho * proto.stretch_lceopt);
+    let (lo, hi, _) = above_threshold(r);
+    let o = EnergyOptions::anaerobic();
+    let alpha_l = heat::alpha_l(heat::alpha_s_st(o.vmax_ft / o.ft_st_vmax_ratio));
+    let k = (w / 2.0 - am) / sl;
+    Some(format!(
+        "Why the paper's Fig. 2 ratio cannot follow from its constants ({name}). Over a stretch of {st:.2} LCEOPT \
+         the work done on the CE is (sigma/rho) x mean FCE/FMAX x stretch = {sr:.1} J/kg x {force:.3} x {st:.2} = {w:.1} J/kg \
+         at vmax, while the heat is {h:.1} J/kg: {am:.1} activation + maintenance (it shrinks as the stretch gets \
+         faster) and {sl:.1} lengthening heat (alphaL = 4 alphaS_ST = {al:.1} W/kg per LCEOPT/s, times the stretch). \
+         Work/heat is therefore {lo:.2}-{hi:.2} above 0.2 vmax and tends to (sigma/rho) FCE/(alphaL FMAX) at speed; \
+         a ratio of 2 at vmax needs lengthening heat {need:.1} J/kg (alphaL x{k:.2} = {al2:.0}) or a mean \
+         eccentric force of {f2:.3} FMAX instead of {force:.3} (van Soest & Bobbert's eccentric branch).",
+        st = proto.stretch_lceopt,
+        sr = sigma_over_rho,
+        al = alpha_l,
+        need = w / 2.0 - am,
+        al2 = k * alpha_l,
+        f2 = force * 2.0 * h / w,
+    ))
 }
 
 /// Runs the Fig. 2 protocol (module docs) for muscle `p`.
@@ -126,6 +174,7 @@ pub fn isovelocity_lengthening(
         heat_j_per_kg: Vec::new(),
         total_j_per_kg: Vec::new(),
         work_heat_ratio: Vec::new(),
+        fastest_am_heat_j_per_kg: 0.0,
     };
     let (lo, n) = (proto.v_min_over_vmax, proto.points);
     for i in 0..n {
@@ -137,6 +186,7 @@ pub fn isovelocity_lengthening(
         out.total_j_per_kg.push(t);
         out.work_heat_ratio.push(w / h);
     }
+    out.fastest_am_heat_j_per_kg = stretch_am_heat(p, vmax, proto.stretch_lceopt);
     Ok(out)
 }
 
@@ -235,6 +285,11 @@ pub fn section(results: &BTreeMap<String, Fig2Muscle>, proto: &Fig2Protocol) -> 
             proto.stretch_lceopt, proto.points, proto.v_min_over_vmax
         ),
         rows,
+        notes: FIG2_MUSCLES
+            .into_iter()
+            .take(1)
+            .filter_map(|n| paper_consistency_note(n, results.get(n)?, proto))
+            .collect(),
     }
 }
 

@@ -589,6 +589,7 @@ pub fn section(results: &BTreeMap<String, Fig3Muscle>, proto: &Fig3Protocol) -> 
             proto.steps_per_cycle
         ),
         rows,
+        notes: Vec::new(),
     }
 }
 

@@ -345,7 +345,59 @@ pub fn section(r: &Fig4Result, proto: &Fig4Protocol) -> Section {
             proto.knee_speed_deg_per_s, proto.range_deg, proto.moment_arm_m, r.cycle_hz, proto.levels, proto.cycles
         ),
         rows,
+        notes: paper_consistency_note(r).into_iter().collect(),
     }
+}
+
+/// The slopes (W/kg per FMAX) of mean heat (S = 1.5) and of mean CE work rate against
+/// mean force for one mode; they add up to the mode's energy-rate slope.
+fn heat_and_work_slopes(m: &Fig4Mode) -> Option<(f64, f64)> {
+    let heat: Vec<f64> = m
+        .energy_rate_w_per_kg
+        .iter()
+        .zip(&m.ce_power_w_per_kg)
+        .map(|(e, w)| e - w)
+        .collect();
+    let (hs, _, _) = linear_fit(&m.mean_force_rel, &heat)?;
+    let (ws, _, _) = linear_fit(&m.mean_force_rel, &m.ce_power_w_per_kg)?;
+    Some((hs, ws))
+}
+
+/// MTU speed (LCEOPT/s) where the sweep's slope ratio crosses `target`, by linear
+/// interpolation between the first pair of sweep points that brackets it.
+fn crossing_speed(sw: &Fig4SpeedSweep, target: f64) -> Option<f64> {
+    let (v, q) = (&sw.mtu_speed_lceopt_per_s, &sw.ratio);
+    (1..v.len().min(q.len())).find_map(|i| {
+        let (a, b) = (q[i - 1] - target, q[i] - target);
+        (a.is_finite() && b.is_finite() && a * b <= 0.0 && a != b)
+            .then(|| v[i - 1] + (v[i] - v[i - 1]) * a / (a - b))
+    })
+}
+
+/// Why the paper's ≈4 cannot be pinned from its constants, with the arithmetic: the
+/// energy-rate slopes split into heat and CE work, and the ratio's dependence on speed.
+pub fn paper_consistency_note(r: &Fig4Result) -> Option<String> {
+    let (ch, cw) = heat_and_work_slopes(&r.concentric)?;
+    let (eh, ew) = heat_and_work_slopes(&r.eccentric)?;
+    let sw = &r.speed_sweep;
+    let cross = crossing_speed(sw, 4.0).map_or("nowhere in the sweep".into(), |v| {
+        format!("at an MTU speed of {v:.2} LCEOPT/s")
+    });
+    let (lo, hi) = sw
+        .ratio
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    Some(format!(
+        "Why the paper's Fig. 4 ratio cannot follow from its constants alone. Per FMAX of mean force, the concentric \
+         energy rate rises by heat {ch:.1} + CE work {cw:.1} = {cs:.1} W/kg, the eccentric one by heat {eh:.1} + CE work \
+         {ew:.1} = {es:.1} W/kg: in lengthening the work done on the CE cancels most of the extra heat, so the ratio \
+         {cs:.1}/{es:.1} = {ratio:.1} is a small difference in its denominator and depends on the stretch speed \
+         (from {lo:.2} to {hi:.0} over the sweep). It is 4 {cross}; the paper gives the knee rate (90 deg/s) but not the \
+         vasti's moment arm, excursion or MTU speed, so its ~4 fixes a protocol, not a property of the constants.",
+        cs = ch + cw,
+        es = eh + ew,
+        ratio = r.ratio,
+    ))
 }
 
 /// Fig. 4 panel: energy rate against force for both modes, with the fitted lines.

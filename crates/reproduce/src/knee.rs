@@ -541,5 +541,6 @@ pub fn section(r: &KneeResult, p: &KneeProtocol) -> Section {
             r.quadriceps_mass_kg
         ),
         rows,
+        notes: Vec::new(),
     }
 }

@@ -110,6 +110,10 @@ pub struct Section {
     pub protocol: String,
     /// The measured quantities.
     pub rows: Vec<Row>,
+    /// Remarks computed from the results, e.g. why a paper number cannot follow from
+    /// the paper's own constants (with the arithmetic). Empty for most sections.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// All sections of a reproduction run.
@@ -174,6 +178,9 @@ impl Report {
         for (s, rows) in self.sections.iter().zip(cells.iter()) {
             let _ = writeln!(out, "{}", s.title);
             let _ = writeln!(out, "  protocol: {}", s.protocol);
+            for n in &s.notes {
+                let _ = writeln!(out, "  note: {n}");
+            }
             line(&mut out, &header.map(String::from));
             let _ = writeln!(out, "{}", "-".repeat(total));
             for r in rows {
