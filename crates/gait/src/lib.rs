@@ -15,6 +15,8 @@
 //!   per-muscle energy, falls, non-foot contact, final state, optional trajectory).
 //! * [`mirror`]: left/right swap of a state, for the optimiser's periodicity term.
 //! * [`calibration`]: Winter's normal gait through the muscle paths (operating ranges).
+//! * [`metrics`]: gait metrics of a step (step length, double support, peak angles, Winter
+//!   correlation, GRF peaks, activity against Perry's EMG timing, [`emg`]).
 //! * [`physics`]: the narrow engine interface; [`mj`] implements it for MuJoCo 2.2.2.
 //!
 //! Ground contact is the explicit heel/toe law of Ackermann & van den Bogert (2010),
@@ -45,10 +47,12 @@
 
 pub mod calibration;
 pub mod contact;
+pub mod emg;
 mod error;
 pub mod excitation;
 pub mod initial;
 pub mod mj;
+pub mod metrics;
 mod model;
 pub mod names;
 pub mod params;

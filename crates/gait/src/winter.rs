@@ -14,7 +14,8 @@ pub const WINTER_SPEED_M_PER_S: f64 = 1.325;
 
 /// One gait cycle of Winter's data, sampled every 2 % from right heel strike (0 %) to
 /// 98 %; angles in rad with the gait2d signs (hip + flexion, knee + hyperextension,
-/// ankle + dorsiflexion), ground reaction forces of the right foot in body weights.
+/// ankle + dorsiflexion), ground reaction forces of the right foot in body weights, each
+/// with the between-subject standard deviation of the source.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WinterGait {
     /// Percent of the gait cycle of each sample.
@@ -29,6 +30,11 @@ pub struct WinterGait {
     pub grf_x_bw: Vec<f64>,
     /// Vertical GRF on the right foot, BW (+ up).
     pub grf_y_bw: Vec<f64>,
+    /// Standard deviation of [`Self::hip`], [`Self::knee`], [`Self::ankle`], rad.
+    pub angle_sd: [Vec<f64>; 3],
+    /// Standard deviation of [`Self::grf_y_bw`], BW (floored at 0.05 BW by the source: a
+    /// tracking-weight floor, not Winter's data; see the CSV header).
+    pub grf_y_sd_bw: Vec<f64>,
 }
 
 impl WinterGait {
@@ -68,6 +74,10 @@ impl WinterGait {
             col("ankle_angle_deg")?,
             col("grf_x_bw")?,
             col("grf_y_bw")?,
+            col("hip_flexion_sd_deg")?,
+            col("knee_angle_sd_deg")?,
+            col("ankle_angle_sd_deg")?,
+            col("grf_y_sd_bw")?,
         ];
         let mut w = WinterGait {
             percent: vec![],
@@ -76,10 +86,12 @@ impl WinterGait {
             ankle: vec![],
             grf_x_bw: vec![],
             grf_y_bw: vec![],
+            angle_sd: Default::default(),
+            grf_y_sd_bw: vec![],
         };
         for (n, line) in lines.enumerate() {
             let f: Vec<&str> = line.split(',').collect();
-            let mut v = [0.0; 6];
+            let mut v = [0.0; 10];
             for (k, &c) in cols.iter().enumerate() {
                 v[k] = f
                     .get(c)
@@ -95,6 +107,10 @@ impl WinterGait {
             w.ankle.push(v[3].to_radians());
             w.grf_x_bw.push(v[4]);
             w.grf_y_bw.push(v[5]);
+            for j in 0..3 {
+                w.angle_sd[j].push(v[6 + j].to_radians());
+            }
+            w.grf_y_sd_bw.push(v[9]);
         }
         if w.percent.len() < 10 {
             return Err(GaitError::Data(
@@ -161,6 +177,9 @@ mod tests {
         // knee flexion is negative all cycle, peaking in swing near −65°
         let min_knee = w.knee.iter().cloned().fold(f64::INFINITY, f64::min);
         assert!((min_knee.to_degrees() + 64.86).abs() < 1e-9);
+        assert!((w.angle_sd[0][0].to_degrees() - 5.64).abs() < 1e-9);
+        assert!((w.angle_sd[2][1].to_degrees() - 4.36).abs() < 1e-9);
+        assert_eq!(w.grf_y_sd_bw[1], 0.1335);
         // left leg is the right leg half a cycle later
         assert_eq!(w.left_leg(0.0), w.right_leg(50.0));
         // stance impulse of vertical GRF ≈ 1 BW averaged over the stride, both feet

@@ -30,7 +30,7 @@ use metab_gait::{
     DEFAULT_MODEL_PATH, FOOT_CONTACT_FORCE_N,
 };
 use metab_optimise::driver::Manifest;
-use metab_optimise::problem::pearson;
+use metab_gait::metrics::{mean_squared_difference, pearson, vertical_grf_peaks, GrfPeaks};
 
 const G: f64 = 9.81;
 /// Timed repeats of each step, interleaved between the gaits (a burst of load on the
@@ -99,7 +99,7 @@ struct Shape {
     as_stepped: Fit,
     /// With the model's own right heel strike at 0 % (Winter's convention).
     at_heel_strike: Fit,
-    peaks: Peaks,
+    peaks: GrfPeaks,
 }
 
 #[derive(Clone, Copy)]
@@ -110,67 +110,8 @@ struct Fit {
     rms_x_bw: f64,
 }
 
-#[derive(Clone, Copy)]
-struct Peaks {
-    first_bw: f64,
-    /// % cycle after heel strike (as all `_after_hs` fields).
-    first_after_hs: f64,
-    second_bw: f64,
-    second_after_hs: f64,
-    /// Time the foot bears weight, % cycle.
-    stance_pct: f64,
-    /// Heel strike (the start of the stance phase), % cycle from the cycle's 0 %.
-    on_pct: f64,
-    /// Toe-off (the end of the stance phase).
-    off_after_hs: f64,
-}
-
-/// Peaks and stance of a vertical GRF sampled evenly over one cycle (`fz[k]` at
-/// `100 k / n` %), BW: the stance phase is the longest run of loaded samples (cyclic, from
-/// heel strike to toe-off), the peaks the maxima over its first and second half.
-fn peaks(fz: &[f64], loaded_bw: f64) -> Peaks {
-    let n = fz.len();
-    let loaded: Vec<bool> = fz.iter().map(|&f| f > loaded_bw).collect();
-    let pct = |k: usize| 100.0 * (k % n) as f64 / n as f64;
-    let stance_pct = 100.0 * loaded.iter().filter(|&&l| l).count() as f64 / n as f64;
-    // the longest cyclic run of loaded samples
-    let (mut best_start, mut best_len) = (0, 0);
-    if loaded.iter().all(|&l| l) {
-        best_len = n;
-    } else {
-        for s in 0..n {
-            if loaded[s] && !loaded[(s + n - 1) % n] {
-                let len = (0..n).take_while(|&k| loaded[(s + k) % n]).count();
-                if len > best_len {
-                    (best_start, best_len) = (s, len);
-                }
-            }
-        }
-    }
-    let max_over = |from: usize, to: usize| {
-        (from..to)
-            .map(|k| (fz[(best_start + k) % n], k))
-            .fold(
-                (f64::NAN, 0),
-                |a, b| if b.0 > a.0 || a.0.is_nan() { b } else { a },
-            )
-    };
-    let half = best_len / 2;
-    let (first_bw, k1) = max_over(0, half.max(1));
-    let (second_bw, k2) = max_over(half, best_len.max(1));
-    Peaks {
-        first_bw,
-        first_after_hs: pct(k1),
-        second_bw,
-        second_after_hs: pct(k2),
-        stance_pct,
-        on_pct: pct(best_start),
-        off_after_hs: 100.0 * best_len as f64 / n as f64,
-    }
-}
-
 fn rms(a: &[f64], b: &[f64]) -> f64 {
-    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+    mean_squared_difference(a, b).sqrt()
 }
 
 /// Linear interpolation of a cycle `c` (sample `k` at `100 k / len` %) at `pct` % (cyclic).
@@ -255,9 +196,10 @@ fn analyse(case: &Case, winter: &WinterGait) -> Result<Row, Box<dyn std::error::
         rx.iter().chain(&lx).copied().collect(),
     ];
     let mean_fz_both_bw = rz.iter().zip(&lz).map(|(a, b)| a + b).sum::<f64>() / rz.len() as f64;
-    let pk = peaks(&cycle[0], FOOT_CONTACT_FORCE_N / bw);
+    let pk = vertical_grf_peaks(&cycle[0], FOOT_CONTACT_FORCE_N / bw)
+        .ok_or_else(|| format!("{}: the right foot has no stance", case.label))?;
     let (as_stepped, curve) = compare(winter, &cycle, 0.0);
-    let (at_heel_strike, curve_hs) = compare(winter, &cycle, pk.on_pct);
+    let (at_heel_strike, curve_hs) = compare(winter, &cycle, pk.stance_start_pct);
     Ok(Row {
         label: case.label.clone(),
         contact: match model.options().contact_kind {
@@ -326,7 +268,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         r.us_per_step = [u[REPEATS / 2], u[0]];
     }
     // Winter against itself: its peaks and stance (threshold 10 N at 75 kg)
-    let wp = peaks(&winter.grf_y_bw, FOOT_CONTACT_FORCE_N / (75.0 * G));
+    let wp = vertical_grf_peaks(&winter.grf_y_bw, FOOT_CONTACT_FORCE_N / (75.0 * G))
+        .ok_or("Winter's GRF has no stance")?;
     println!(
         "load average {:.2}; right-foot GRF over the stride from one step (bilateral symmetry), BW",
         metab_optimise::driver::load_average().unwrap_or(f64::NAN)
@@ -375,41 +318,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "0".into(),
         );
     }
-    let pk = |f: fn(&Peaks) -> f64| move |r: &Row| format!("{:.2}", f(&r.shape.peaks));
+    let pk = |f: fn(&GrfPeaks) -> f64| move |r: &Row| format!("{:.2}", f(&r.shape.peaks));
     line(
         "1st vertical peak (BW)",
-        &pk(|p| p.first_bw),
-        format!("{:.2}", wp.first_bw),
+        &pk(|p| p.first_peak_bw),
+        format!("{:.2}", wp.first_peak_bw),
     );
     line(
         "  at (% cycle after heel strike)",
-        &pk(|p| p.first_after_hs),
-        format!("{:.0}", wp.first_after_hs),
+        &pk(|p| p.first_peak_after_strike_pct),
+        format!("{:.0}", wp.first_peak_after_strike_pct),
     );
     line(
         "2nd vertical peak (BW)",
-        &pk(|p| p.second_bw),
-        format!("{:.2}", wp.second_bw),
+        &pk(|p| p.second_peak_bw),
+        format!("{:.2}", wp.second_peak_bw),
     );
     line(
         "  at (% cycle after heel strike)",
-        &pk(|p| p.second_after_hs),
-        format!("{:.0}", wp.second_after_hs),
+        &pk(|p| p.second_peak_after_strike_pct),
+        format!("{:.0}", wp.second_peak_after_strike_pct),
     );
     line(
-        "stance (% cycle)",
+        "stance, heel strike to toe-off (% cycle)",
         &pk(|p| p.stance_pct),
         format!("{:.0}", wp.stance_pct),
     );
     line(
         "  heel strike (% cycle from 0 %)",
-        &pk(|p| p.on_pct),
-        format!("{:.0}", wp.on_pct),
-    );
-    line(
-        "  toe-off (% cycle after heel str.)",
-        &pk(|p| p.off_after_hs),
-        format!("{:.0}", wp.off_after_hs),
+        &pk(|p| p.stance_start_pct),
+        format!("{:.0}", wp.stance_start_pct),
     );
     line(
         "mean Fz both feet over step (BW)",

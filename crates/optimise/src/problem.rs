@@ -51,6 +51,7 @@ use std::sync::Arc;
 use argmin::core::{CostFunction, Error};
 use metab_gait::excitation::DEFAULT_STIM_FLOOR;
 use metab_gait::initial::initial_body_state;
+use metab_gait::metrics::{joint_cycles, mean_squared_difference, winter_angles, winter_fit};
 use metab_gait::names::{muscle_name, NQ, N_MUSCLES};
 use metab_gait::params::RecordOptions;
 use metab_gait::physics::{PhysicsModel, PlanarBody};
@@ -849,27 +850,17 @@ impl CostFunction for WalkProblem {
 
 /// Pearson correlation of the simulated hip, knee and ankle angles over the step with
 /// Winter's normal gait (both legs pooled: the right leg at 0–50 % of its cycle, the left
-/// at 50–100 %), from a recorded trajectory.
+/// at 50–100 %, [`metab_gait::metrics::right_leg_cycle`]), from a recorded trajectory.
 pub fn winter_correlation(o: &Outcome, step_s: f64) -> Result<[f64; 3], OptimiseError> {
+    let err = |e: &dyn std::fmt::Display| OptimiseError::Problem(e.to_string());
     let tr = o
         .trajectory
         .as_ref()
         .ok_or_else(|| OptimiseError::Problem("no trajectory recorded".into()))?;
-    let w = WinterGait::shipped().map_err(|e| OptimiseError::Problem(e.to_string()))?;
-    let mut out = [0.0; 3];
-    for (j, r) in out.iter_mut().enumerate() {
-        let mut sim = Vec::new();
-        let mut win = Vec::new();
-        for (k, &t) in tr.time.iter().enumerate() {
-            let pct = 50.0 * t / step_s;
-            sim.push(tr.qpos[k][3 + j]);
-            win.push(w.right_leg(pct)[j]);
-            sim.push(tr.qpos[k][6 + j]);
-            win.push(w.left_leg(pct)[j]);
-        }
-        *r = pearson(&sim, &win);
-    }
-    Ok(out)
+    let w = WinterGait::shipped().map_err(|e| err(&e))?;
+    let (pct, angles) = joint_cycles(tr, step_s).map_err(|e| err(&e))?;
+    let fit = winter_fit(&w, &pct, &angles);
+    Ok([fit.hip.r, fit.knee.r, fit.ankle.r])
 }
 
 /// Recorded steps between tracking samples ([`Objective::TrackWinter`]): every 10 ms at
@@ -881,29 +872,11 @@ pub const TRACKING_EVERY: usize = 5;
 /// the right leg's cycle, as in [`winter_correlation`]), over a recorded trajectory.
 /// `None` without a trajectory or with a non-finite angle.
 pub fn tracking_error_ms(w: &WinterGait, o: &Outcome, step_s: f64) -> Option<f64> {
-    let tr = o.trajectory.as_ref()?;
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (k, &t) in tr.time.iter().enumerate() {
-        let pct = 50.0 * t / step_s;
-        let (r, l) = (w.right_leg(pct), w.left_leg(pct));
-        for j in 0..3 {
-            sum += (tr.qpos[k][3 + j] - r[j]).powi(2) + (tr.qpos[k][6 + j] - l[j]).powi(2);
-            n += 2;
-        }
-    }
-    (n > 0 && sum.is_finite()).then(|| sum / n as f64)
-}
-
-/// Pearson correlation coefficient.
-pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len()) as f64;
-    let ma = a.iter().sum::<f64>() / n;
-    let mb = b.iter().sum::<f64>() / n;
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt()
+    let (pct, angles) = joint_cycles(o.trajectory.as_ref()?, step_s).ok()?;
+    let reference = winter_angles(w, &pct);
+    let ms = (0..3)
+        .map(|j| mean_squared_difference(&angles[j], &reference[j]))
+        .sum::<f64>()
+        / 3.0;
+    ms.is_finite().then_some(ms)
 }
