@@ -53,7 +53,9 @@ pub enum MetricsError {
     #[error("no trajectory recorded: the gait metrics need one")]
     NoTrajectory,
     /// The run stopped before the step's end (a fall).
-    #[error("the run ({simulated_s} s) ended before its step ({step_s} s): no full step to measure")]
+    #[error(
+        "the run ({simulated_s} s) ended before its step ({step_s} s): no full step to measure"
+    )]
     IncompleteStep {
         /// Simulated time, s.
         simulated_s: f64,
@@ -549,7 +551,8 @@ mod tests {
         let stance: Vec<f64> = (0..60)
             .map(|k| {
                 let k = k as f64;
-                let lerp = |k0: f64, f0: f64, k1: f64, f1: f64| f0 + (k - k0) / (k1 - k0) * (f1 - f0);
+                let lerp =
+                    |k0: f64, f0: f64, k1: f64, f1: f64| f0 + (k - k0) / (k1 - k0) * (f1 - f0);
                 if k <= 10.0 {
                     lerp(0.0, 0.1, 10.0, 1.2)
                 } else if k <= 30.0 {
@@ -569,7 +572,10 @@ mod tests {
         assert!((p.midstance_min_bw - 0.7).abs() < 1e-12, "{p:?}");
         assert!((p.second_peak_bw - 1.1).abs() < 1e-12, "{p:?}");
         assert_eq!(
-            [p.first_peak_after_strike_pct, p.second_peak_after_strike_pct],
+            [
+                p.first_peak_after_strike_pct,
+                p.second_peak_after_strike_pct
+            ],
             [10.0, 45.0]
         );
         assert_eq!([p.stance_start_pct, p.stance_pct], [5.0, 60.0]);
@@ -619,7 +625,10 @@ mod tests {
         let g = group_activity("x", &pct, &act, &[[10.0, 30.0]]).unwrap();
         assert!(!g.peak_in_window && !g.peak_near_window);
         // a window that wraps around 100/0: 99 % is inside, 3 % from it near
-        assert_eq!(distance_to_windows_pct(99.0, &[[0.0, 24.0], [94.0, 100.0]]), 0.0);
+        assert_eq!(
+            distance_to_windows_pct(99.0, &[[0.0, 24.0], [94.0, 100.0]]),
+            0.0
+        );
         assert!((distance_to_windows_pct(91.0, &[[0.0, 24.0], [94.0, 100.0]]) - 3.0).abs() < 1e-12);
         assert!((distance_to_windows_pct(97.0, &[[0.0, 24.0]]) - 3.0).abs() < 1e-12);
         assert_eq!(distance_to_windows_pct(50.0, &[]), f64::INFINITY);

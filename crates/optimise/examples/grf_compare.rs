@@ -23,6 +23,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use metab_gait::metrics::{mean_squared_difference, pearson, vertical_grf_peaks, GrfPeaks};
 use metab_gait::params::RecordOptions;
 use metab_gait::winter::WinterGait;
 use metab_gait::{
@@ -30,7 +31,6 @@ use metab_gait::{
     DEFAULT_MODEL_PATH, FOOT_CONTACT_FORCE_N,
 };
 use metab_optimise::driver::Manifest;
-use metab_gait::metrics::{mean_squared_difference, pearson, vertical_grf_peaks, GrfPeaks};
 
 const G: f64 = 9.81;
 /// Timed repeats of each step, interleaved between the gaits (a burst of load on the

@@ -1,8 +1,8 @@
 // throwaway gait probe (not committed)
+use metab_gait::metrics::pearson;
 use metab_gait::params::RecordOptions;
 use metab_gait::winter::WinterGait;
 use metab_gait::{simulate, GaitModel, SimOptions, StepParams};
-use metab_optimise::problem::pearson;
 fn main() {
     let model = GaitModel::load_default().unwrap();
     let w = WinterGait::shipped().unwrap();
