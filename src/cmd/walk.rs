@@ -8,6 +8,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use metab_gait::calibration::{format_table, operating_ranges};
+use metab_gait::metrics::{gait_metrics, GaitMetrics};
+use metab_gait::params::RecordOptions;
 use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use metab_muscle::MuscleSet;
 use serde::Serialize;
@@ -119,6 +121,9 @@ struct SimulateSummary<'a> {
     ground_energy_j: [f64; 2],
     muscles: &'a [metab_gait::MuscleEnergyReport],
     final_state: &'a metab_gait::GaitState,
+    /// Gait metrics of the first step against human walking (`null` if the run did not
+    /// complete its first step; the reason goes to stderr).
+    gait: Option<GaitMetrics>,
 }
 
 fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -128,6 +133,8 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     let opts = SimOptions {
         duration_s: a.duration,
         stop_on_fall: !a.no_stop_on_fall,
+        // the gait metrics need a trajectory (a run log records its own)
+        record: Some(RecordOptions::default()),
         ..SimOptions::default()
     };
     let source = super::walk_log::ModelSource {
@@ -157,6 +164,13 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         None => simulate(&model, &params, &opts).with_context(context)?,
     };
     let cot = o.cost_of_transport_j_per_kg_m;
+    let gait = match gait_metrics(&model, params.step_duration_s, &o) {
+        Ok(g) => Some(g),
+        Err(e) => {
+            eprintln!("metab: no gait metrics: {e}");
+            None
+        }
+    };
     if a.model.json {
         let s = SimulateSummary {
             excitations: a.excitations.display().to_string(),
@@ -180,6 +194,7 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             ground_energy_j: o.ground_energy_j,
             muscles: &o.muscles,
             final_state: &o.final_state,
+            gait,
         };
         writeln!(out, "{}", serde_json::to_string_pretty(&s)?)?;
         return Ok(ExitCode::SUCCESS);
@@ -258,6 +273,9 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             "    {:<20} {:>8.2} J  ({:.1} W/kg of muscle)",
             m.name, m.energy.total_j, m.mean_rate_w_per_kg
         )?;
+    }
+    if let Some(g) = &gait {
+        write!(out, "{g}")?;
     }
     Ok(ExitCode::SUCCESS)
 }

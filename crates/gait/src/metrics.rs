@@ -9,9 +9,10 @@
 //! dorsiflexion.
 //!
 //! [`gait_metrics`] measures, from a recorded [`Trajectory`]:
-//! * step duration, cadence, **step length** (the biomechanists' one: the distance from the
-//!   trailing (right) heel to the leading (left) heel at the left heel strike, i.e. at the
-//!   step's end) and the centre of mass's travel over the step;
+//! * step duration, cadence, **step length** (the biomechanists' one: the forward distance
+//!   from where the right heel struck, at the step's start, to where the left heel strikes,
+//!   at its end; with feet that do not slip, one step of a periodic gait moves the centre of
+//!   mass as far) and the centre of mass's travel over the step;
 //! * **double support**: the time in the step both feet are loaded, i.e. each foot's summed
 //!   heel + toe vertical ground force is at least [`LOADED_FOOT_BW`] of body weight;
 //! * peak angles over the cycle and the Pearson correlation and RMS difference with Winter's
@@ -36,6 +37,8 @@ use crate::physics::{PhysicsModel, PlanarBody};
 use crate::planar::{whole_body_com, GRAVITY};
 use crate::simulate::{Outcome, Trajectory};
 use crate::winter::WinterGait;
+
+mod text;
 
 /// A foot is loaded when its vertical ground force (heel + toe) is at least this fraction
 /// of body weight (5 %: for double support and for the stance of the GRF peaks).
@@ -139,8 +142,8 @@ pub struct GroupActivity {
 pub struct GaitMetrics {
     /// Step duration (right heel strike → left heel strike), s.
     pub step_duration_s: f64,
-    /// Step length: leading (left) heel minus trailing (right) heel, forward, at the step's
-    /// end (the left heel strike), m.
+    /// Step length: the left heel at the step's end (its strike) minus the right heel at
+    /// the step's start (its strike), forward, m.
     pub step_length_m: f64,
     /// Forward travel of the whole-body centre of mass over the step, m.
     pub com_distance_m: f64,
@@ -148,8 +151,8 @@ pub struct GaitMetrics {
     pub cadence_steps_per_min: f64,
     /// Time in the step with both feet loaded ([`LOADED_FOOT_BW`]), s.
     pub double_support_s: f64,
-    /// Peak knee flexion in swing (the minimum knee angle over 50–100 % of the cycle, the
-    /// right leg's swing half; flexion is negative), degrees.
+    /// Peak knee flexion in swing, degrees, **flexion positive** (as gait tables quote it):
+    /// minus the minimum gait2d knee angle over 50–100 % of the cycle, the swing half.
     pub swing_knee_peak_deg: f64,
     /// Peak hip flexion (maximum hip angle over the cycle), degrees.
     pub hip_flexion_peak_deg: f64,
@@ -432,8 +435,9 @@ pub fn gait_metrics<P: PhysicsModel>(
         let com = whole_body_com(&body.frames(), model.physics().inertia());
         Ok(([body.site(0)[0], body.site(2)[0]], com[0]))
     };
-    let (_, com0) = place(&o.initial_state.qpos)?;
-    let ([heel_r, heel_l], com1) = place(&end_q)?;
+    let ([heel_r, _], com0) = place(&o.initial_state.qpos)?;
+    let ([_, heel_l], com1) = place(&end_q)?;
+    eprintln!("DEBUG {:?} {com0} {:?} {com1} {:?}", place(&o.initial_state.qpos)?, place(&end_q)?, place(&o.final_state.qpos)?);
 
     let w = WinterGait::shipped()?;
     let (pct, angles) = joint_cycles(tr, step_s)?;
@@ -476,7 +480,7 @@ pub fn gait_metrics<P: PhysicsModel>(
         com_distance_m: com1 - com0,
         cadence_steps_per_min: 60.0 / step_s,
         double_support_s: double_support,
-        swing_knee_peak_deg: deg(&swing, false),
+        swing_knee_peak_deg: -deg(&swing, false),
         hip_flexion_peak_deg: deg(&angles[0], true),
         hip_extension_peak_deg: deg(&angles[0], false),
         ankle_plantarflexion_peak_deg: deg(&angles[2], false),
