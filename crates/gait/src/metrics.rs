@@ -437,7 +437,6 @@ pub fn gait_metrics<P: PhysicsModel>(
     };
     let ([heel_r, _], com0) = place(&o.initial_state.qpos)?;
     let ([_, heel_l], com1) = place(&end_q)?;
-    eprintln!("DEBUG {:?} {com0} {:?} {com1} {:?}", place(&o.initial_state.qpos)?, place(&end_q)?, place(&o.final_state.qpos)?);
 
     let w = WinterGait::shipped()?;
     let (pct, angles) = joint_cycles(tr, step_s)?;
