@@ -81,9 +81,10 @@ pub struct OptimiseArgs {
     /// reloads it.
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
-    /// Muscle parameter file [default: the shipped models/muscles.json]. Recorded like
-    /// --model.
-    #[arg(long, value_name = "FILE")]
+    /// Muscle parameters: a named set (`shipped` = models/muscles.json, the default;
+    /// `calibrated` = models/muscles-calibrated.json) or a muscle file. Recorded like
+    /// --model (a named set as its file).
+    #[arg(long, value_name = "NAME|FILE")]
     muscles: Option<PathBuf>,
     /// Continue the run in --out from its checkpoint (its settings are kept).
     #[arg(long)]
@@ -394,7 +395,9 @@ fn model_files(
         std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
     };
     let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
-    let muscles = muscles.map(|p| absolute("--muscles", p)).transpose()?;
+    let muscles = super::walk::muscles_file(muscles)
+        .map(|p| absolute("--muscles", &p))
+        .transpose()?;
     let source = ModelSource {
         model_path: mjcf.clone(),
         muscles_path: muscles.clone(),

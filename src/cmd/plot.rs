@@ -252,19 +252,10 @@ fn joint_angles(log: &RunLog, step_s: f64, partial: &str) -> anyhow::Result<Stri
     Ok(fig.to_svg())
 }
 
-/// Perry's EMG bursts of each muscle group, % of the gait cycle of the same leg (the
-/// optimiser's shipped copy of `emg-timing.json`).
-fn emg_bursts() -> anyhow::Result<Vec<Vec<[f64; 2]>>> {
-    let v: serde_json::Value = serde_json::from_str(metab_optimise::emg::EMG_TIMING_JSON)
-        .context("emg-timing.json does not parse")?;
-    MUSCLE_GROUPS
-        .iter()
-        .map(|g| {
-            let b = &v["muscles"][g]["bursts_pct_gait_cycle"];
-            serde_json::from_value::<Vec<[f64; 2]>>(b.clone())
-                .with_context(|| format!("emg-timing.json: no bursts for {g}"))
-        })
-        .collect()
+/// Perry's EMG bursts of each muscle group, % of the gait cycle of the same leg (the gait
+/// crate's shipped copy of `emg-timing.json`).
+fn emg_bursts() -> anyhow::Result<[Vec<[f64; 2]>; 8]> {
+    Ok(metab_gait::emg::group_bursts()?)
 }
 
 fn activations(log: &RunLog, step_s: f64, partial: &str) -> anyhow::Result<String> {

@@ -7,9 +7,9 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use metab_gait::calibration::{format_table, operating_ranges};
+use metab_gait::calibration::{calibration_report, format_report, format_table};
+use metab_gait::muscle_sets::MuscleSource;
 use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
-use metab_muscle::MuscleSet;
 use serde::Serialize;
 
 /// The planar 9-DOF, 16-muscle walking model.
@@ -24,7 +24,10 @@ enum WalkCommand {
     /// Simulate block excitations and report distance, speed, metabolic rate and cost of
     /// transport.
     Simulate(SimulateArgs),
-    /// Print each muscle's LCE/LCEOPT range over Winter's normal gait cycle.
+    /// Check a muscle set against normal gait: each muscle's active LCE/LCEOPT inside its
+    /// EMG window over Winter's gait (band 0.70-1.05), the maximal isometric joint
+    /// moments against reference bands, and the whole-cycle operating ranges. Exit status
+    /// 0 either way; the JSON's `pass` fields say what was met.
     Calibrate(ModelArgs),
     /// Search the minimum cost-of-transport step at a target speed (CMA-ES or PSO).
     Optimise(super::optimise::OptimiseArgs),
@@ -35,8 +38,9 @@ struct ModelArgs {
     /// MJCF model (default: the repository's models/gait2d.xml).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Muscle parameter file (default: the shipped models/muscles.json).
-    #[arg(long)]
+    /// Muscle parameters: a named set (`shipped` = models/muscles.json, the default;
+    /// `calibrated` = models/muscles-calibrated.json) or a muscle file.
+    #[arg(long, value_name = "NAME|FILE")]
     muscles: Option<PathBuf>,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -77,12 +81,26 @@ pub fn run(args: WalkArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// What a `--muscles NAME|FILE` argument means (`None`: the shipped set).
+pub(crate) fn muscle_source(arg: Option<&std::path::Path>) -> MuscleSource {
+    match arg {
+        None => MuscleSource::Named(Default::default()),
+        Some(p) => p
+            .to_str()
+            .map_or_else(|| MuscleSource::File(p.to_path_buf()), MuscleSource::parse),
+    }
+}
+
+/// The muscle file of a `--muscles NAME|FILE` argument (`None`: the shipped set, built in).
+pub(crate) fn muscles_file(arg: Option<&std::path::Path>) -> Option<PathBuf> {
+    muscle_source(arg).file()
+}
+
 fn load_model(a: &ModelArgs, timestep: Option<f64>) -> anyhow::Result<(GaitModel, PathBuf)> {
-    let muscles = match &a.muscles {
-        Some(p) => MuscleSet::from_path(p)
-            .with_context(|| format!("loading muscles from {}", p.display()))?,
-        None => GaitModel::shipped_muscles()?,
-    };
+    let source = muscle_source(a.muscles.as_deref());
+    let muscles = source
+        .load()
+        .with_context(|| format!("loading muscles {source}"))?;
     let path = a
         .model
         .clone()
@@ -136,7 +154,7 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
             .model
             .clone()
             .unwrap_or_else(|| DEFAULT_MODEL_PATH.into()),
-        muscles_path: a.model.muscles.clone(),
+        muscles_path: muscles_file(a.model.muscles.as_deref()),
         timestep_s: a.timestep,
     };
     let log = super::walk_log::start_walk_simulate(
@@ -265,13 +283,20 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
 fn run_calibrate(a: ModelArgs) -> anyhow::Result<ExitCode> {
     let mut out = std::io::stdout().lock();
     let (model, path) = load_model(&a, None)?;
-    let rows = operating_ranges(&model)?;
+    let set = muscle_source(a.muscles.as_deref()).to_string();
+    let report = calibration_report(&model, &set)?;
     if a.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&rows)?)?;
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
     } else {
         writeln!(out, "model {}", path.display())?;
-        write!(out, "{}", format_table(&rows))?;
-        let missed = rows.iter().filter(|r| !r.meets_target()).count();
+        write!(out, "{}", format_report(&report))?;
+        writeln!(out)?;
+        write!(out, "{}", format_table(&report.operating_ranges))?;
+        let missed = report
+            .operating_ranges
+            .iter()
+            .filter(|r| !r.meets_target())
+            .count();
         writeln!(
             out,
             "target FISO >= {} somewhere in the cycle: {}",

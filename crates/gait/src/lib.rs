@@ -14,7 +14,9 @@
 //!   file format of `metab walk simulate`) → [`Outcome`] (distance, speed, W/kg, CoT,
 //!   per-muscle energy, falls, non-foot contact, final state, optional trajectory).
 //! * [`mirror`]: left/right swap of a state, for the optimiser's periodicity term.
-//! * [`calibration`]: Winter's normal gait through the muscle paths (operating ranges).
+//! * [`calibration`]: Winter's normal gait through the muscle paths (operating ranges,
+//!   active fibre lengths inside Perry's EMG windows ([`emg`]), isometric joint strengths);
+//!   [`muscle_sets`]: the named muscle parameter sets.
 //! * [`physics`]: the narrow engine interface; [`mj`] implements it for MuJoCo 2.2.2.
 //!
 //! Ground contact is the explicit heel/toe law of Ackermann & van den Bogert (2010),
@@ -45,11 +47,13 @@
 
 pub mod calibration;
 pub mod contact;
+pub mod emg;
 mod error;
 pub mod excitation;
 pub mod initial;
 pub mod mj;
 mod model;
+pub mod muscle_sets;
 pub mod names;
 pub mod params;
 pub mod passive;

@@ -1,5 +1,5 @@
-//! EMG-timed starting excitations (Perry 1992 on/off timing, `data/emg-timing.json`, a copy
-//! of `shared/reference/emg-timing.json`).
+//! EMG-timed starting excitations (Perry 1992 on/off timing: the gait crate's
+//! `data/emg-timing.json`, a copy of `shared/reference/emg-timing.json`).
 //!
 //! For each muscle the step window (fraction of the step, right heel strike → left heel
 //! strike) gets a `high` block, the rest of the step `low` blocks: times
@@ -15,8 +15,8 @@ use serde::Deserialize;
 
 use crate::error::OptimiseError;
 
-/// The shipped EMG timing file.
-pub const EMG_TIMING_JSON: &str = include_str!("../data/emg-timing.json");
+/// The shipped EMG timing file (the gait crate's).
+pub use metab_gait::emg::EMG_TIMING_JSON;
 
 #[derive(Deserialize)]
 struct Group {
