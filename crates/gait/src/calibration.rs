@@ -209,9 +209,7 @@ fn widen(r: &mut [f64; 2], x: f64) {
 /// # Errors
 /// [`GaitError::Data`] from the Winter or EMG data, [`GaitError::Muscle`] if an
 /// isometric state cannot be solved.
-pub fn active_ranges<P: PhysicsModel>(
-    model: &GaitModel<P>,
-) -> Result<Vec<ActiveRange>, GaitError> {
+pub fn active_ranges<P: PhysicsModel>(model: &GaitModel<P>) -> Result<Vec<ActiveRange>, GaitError> {
     let w = WinterGait::shipped()?;
     let bursts = group_bursts()?;
     let mut out = Vec::with_capacity(8);
@@ -244,9 +242,7 @@ pub fn active_ranges<P: PhysicsModel>(
             );
             widen(&mut r.lrel_full, isometric_lce(p, i, lmtu, 1.0)? / lopt);
         }
-        r.pass = r.samples > 0
-            && r.band[0] <= r.lrel_active[0]
-            && r.lrel_active[1] <= r.band[1];
+        r.pass = r.samples > 0 && r.band[0] <= r.lrel_active[0] && r.lrel_active[1] <= r.band[1];
         out.push(r);
     }
     Ok(out)
@@ -548,7 +544,9 @@ pub fn format_report(r: &CalibrationReport) -> String {
             ok(a.pass)
         ));
     }
-    s.push_str("\nMaximal isometric joint moments (ACT = 1, agonists only) against the reference bands\n");
+    s.push_str(
+        "\nMaximal isometric joint moments (ACT = 1, agonists only) against the reference bands\n",
+    );
     s.push_str(&format!(
         "{:<21} {:>22} {:>9} {:>10} {:>17} {:>5}\n",
         "exertion", "posture hip/knee/ankle", "N m", "value", "band", ""

@@ -26,8 +26,7 @@ pub const CALIBRATED_MUSCLES_PATH: &str = concat!(
 );
 
 /// The text of `models/muscles-calibrated.json`, built in.
-pub const CALIBRATED_MUSCLES_JSON: &str =
-    include_str!("../../../models/muscles-calibrated.json");
+pub const CALIBRATED_MUSCLES_JSON: &str = include_str!("../../../models/muscles-calibrated.json");
 
 /// A named muscle parameter set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -77,11 +76,12 @@ impl MuscleSetName {
     pub fn load(self) -> Result<MuscleSet, GaitError> {
         match self {
             MuscleSetName::Shipped => GaitModel::shipped_muscles(),
-            MuscleSetName::Calibrated => MuscleSet::from_json_str(CALIBRATED_MUSCLES_JSON)
-                .map_err(|e| GaitError::Muscle {
+            MuscleSetName::Calibrated => {
+                MuscleSet::from_json_str(CALIBRATED_MUSCLES_JSON).map_err(|e| GaitError::Muscle {
                     muscle: "models/muscles-calibrated.json".into(),
                     what: e.to_string(),
-                }),
+                })
+            }
         }
     }
 }
@@ -104,8 +104,10 @@ pub enum MuscleSource {
 impl MuscleSource {
     /// A name of [`MuscleSetName::from_name`], else a file path.
     pub fn parse(arg: &str) -> Self {
-        MuscleSetName::from_name(arg)
-            .map_or_else(|| MuscleSource::File(PathBuf::from(arg)), MuscleSource::Named)
+        MuscleSetName::from_name(arg).map_or_else(
+            || MuscleSource::File(PathBuf::from(arg)),
+            MuscleSource::Named,
+        )
     }
 
     /// The muscle file to record and load: `None` for the shipped set (built in), the
