@@ -112,6 +112,14 @@ pub fn step_windows() -> Result<[Option<[f64; 2]>; N_MUSCLES], GaitError> {
     Ok(out)
 }
 
+/// Whether `pct` (% of the cycle) lies in one of `bursts` (ends included; 0 % and 100 %
+/// are the same instant).
+pub fn in_bursts(bursts: &[[f64; 2]], pct: f64) -> bool {
+    bursts
+        .iter()
+        .any(|w| (w[0] <= pct && pct <= w[1]) || (w[1] >= 100.0 && pct == 0.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
