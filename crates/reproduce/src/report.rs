@@ -268,11 +268,13 @@ mod tests {
                     Row::info("E", "q2", "0.5", "-", 0.70, "").target(Band::around(0.5, 0.05)),
                     Row::info("E", "q3", "4", "-", 3.0, "W/kg"),
                 ],
+                notes: vec!["why".into()],
             }],
         };
         assert_eq!(r.targets(), 2);
         assert_eq!(r.missed().len(), 1);
         let t = r.table();
+        assert!(t.contains("note: why"), "{t}");
         assert!(t.contains("pass") && t.contains("MISS") && t.contains("info"));
         assert!(t.contains("1 of 2 targets met; missed:"));
         assert!(t.contains("3.000 W/kg"));

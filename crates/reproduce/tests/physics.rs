@@ -219,6 +219,46 @@ fn fig4_eccentric_needs_less_activation_for_the_same_force() {
     }
     assert!(r.concentric_slope > r.eccentric_slope && r.eccentric_slope > 0.0);
     assert!(r.r2.0 > 0.99);
+    // The report's note: in lengthening the work done on the CE (negative slope) cancels
+    // most of the extra heat; in shortening heat and work both rise with force.
+    let (ch, cw) = fig4::heat_and_work_slopes(&r.concentric).unwrap();
+    let (eh, ew) = fig4::heat_and_work_slopes(&r.eccentric).unwrap();
+    assert!(ch > 0.0 && cw > 0.0, "concentric heat {ch}, work {cw}");
+    assert!(
+        eh > 0.0 && ew < 0.0 && eh + ew < 0.5 * eh,
+        "eccentric heat {eh}, work {ew}"
+    );
+    assert!(((ch + cw) - r.concentric_slope).abs() < 1e-6 * r.concentric_slope);
+    assert!(((eh + ew) - r.eccentric_slope).abs() < 1e-6 * r.eccentric_slope);
+}
+
+/// The report's Fig. 1 note: heat per kg does not depend on the specific tension and work
+/// per kg scales with it, and S scales the heat only, so the peak efficiency moves exactly
+/// as `fig1::rescaled_peak_efficiency` says (the peak's speed does not move).
+#[test]
+fn fig1_peak_efficiency_rescales_with_tension_and_aerobic_factor() {
+    let proto = fig1::Fig1Protocol::default();
+    let k = proto.alt_specific_tension_pa / SPECIFIC_TENSION_PA;
+    let s = EnergyOptions::aerobic().aerobic_factor;
+    for name in ["soleus", "rectus_femoris"] {
+        let r = fig1_of(name);
+        let e = r.peak_efficiency_anaerobic;
+        let alt = fig1::rescaled_peak_efficiency(e, k, 1.0);
+        let aer = fig1::rescaled_peak_efficiency(e, 1.0, s);
+        assert!(
+            (r.peak_efficiency_alt_tension_anaerobic - alt).abs() < 2e-3,
+            "{name}: {alt}"
+        );
+        assert!(
+            (r.peak_efficiency_aerobic - aer).abs() < 2e-3,
+            "{name}: {aer}"
+        );
+        let w = r.peak_work_rate_w_per_kg;
+        assert!(
+            (w / (w + r.peak_heat_rate_w_per_kg) - e).abs() < 1e-9,
+            "{name}"
+        );
+    }
 }
 
 #[test]
