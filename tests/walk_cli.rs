@@ -1,5 +1,7 @@
 //! End-to-end tests of `metab walk` as a user runs it.
 
+mod common;
+
 use std::process::Command;
 
 const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
@@ -116,4 +118,58 @@ fn calibrate_prints_every_muscle() {
         assert!(s.contains(m), "{m} missing");
     }
     assert!(s.contains("met by every muscle"));
+}
+
+/// A step file naming its muscle set runs on that set unless `--muscles` overrides it;
+/// an unknown name is a clear error.
+#[test]
+fn step_file_names_its_muscle_set() {
+    let dir = common::temp_dir("walk", "muscles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(EXAMPLE).unwrap()).unwrap();
+    let run = |v: &serde_json::Value, extra: &[&str]| {
+        let f = dir.join("step.json");
+        std::fs::write(&f, v.to_string()).unwrap();
+        let mut args = vec![
+            "walk",
+            "simulate",
+            "--duration",
+            "0.1",
+            "--json",
+            "--no-log",
+        ];
+        args.extend_from_slice(extra);
+        let out = metab()
+            .args(&args)
+            .arg("--excitations")
+            .arg(&f)
+            .output()
+            .unwrap();
+        let rate = serde_json::from_slice::<serde_json::Value>(&out.stdout)
+            .ok()
+            .and_then(|j| j["metabolic_rate_w_per_kg"].as_f64());
+        (
+            out.status.code(),
+            rate,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (_, shipped, _) = run(&v, &[]);
+    let (_, calibrated, _) = run(&v, &["--muscles", "calibrated"]);
+    assert_ne!(shipped, calibrated, "the two sets give different rates");
+    v["muscles"] = "calibrated".into();
+    assert_eq!(run(&v, &[]).1, calibrated, "the file's set is used");
+    assert_eq!(
+        run(&v, &["--muscles", "shipped"]).1,
+        shipped,
+        "--muscles wins"
+    );
+    v["muscles"] = "strong".into();
+    let (code, _, err) = run(&v, &[]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("\"strong\" is not a named muscle set"),
+        "{err}"
+    );
 }

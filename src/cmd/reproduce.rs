@@ -40,7 +40,8 @@ pub struct ReproduceArgs {
     /// Step parameters of the walking rows [default: the shipped models/walk-1.2.json].
     #[arg(long, value_name = "FILE")]
     gait: Option<PathBuf>,
-    /// Muscle parameter file (default: the shipped models/muscles.json).
+    /// Muscle parameter file (default: the shipped models/muscles.json). The walking step
+    /// runs on its own set (`muscles` in the gait file) unless this is given.
     #[arg(long, value_name = "FILE")]
     muscles: Option<PathBuf>,
     /// Skip the Fig. 3 power-versus-cycle-rate sweep (about half the run time).

@@ -76,8 +76,13 @@ pub fn run(
     walking.sha256 = Some(metab_runlog::sha256_file(gait)?);
     let params = StepParams::from_path(gait)
         .with_context(|| format!("reading the gait {}", gait.display()))?;
+    // the gait's own muscle set (`muscles` in the file) unless the caller gives one
+    let muscles_path = match muscles {
+        Some(m) => Some(m.to_owned()),
+        None => super::walk::muscles_file(params.muscles.as_deref().map(Path::new)),
+    };
     let source = ModelSource {
-        muscles_path: muscles.map(Path::to_owned),
+        muscles_path,
         ..ModelSource::shipped()
     };
     let model = source.load()?;

@@ -144,9 +144,13 @@ struct SimulateSummary<'a> {
     gait: Option<GaitMetrics>,
 }
 
-fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
+fn run_simulate(mut a: SimulateArgs) -> anyhow::Result<ExitCode> {
     let mut out = std::io::stdout().lock();
     let params = StepParams::from_path(&a.excitations)?;
+    // a step made for a named muscle set runs on it unless --muscles says otherwise
+    if a.model.muscles.is_none() {
+        a.model.muscles = params.muscles.as_ref().map(PathBuf::from);
+    }
     let (model, path) = load_model(&a.model, a.timestep)?;
     let opts = SimOptions {
         duration_s: a.duration,

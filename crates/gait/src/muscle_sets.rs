@@ -69,6 +69,19 @@ impl MuscleSetName {
         }
     }
 
+    /// The named set whose repository file is `file` (`None`: the shipped set), if any:
+    /// how a run that recorded a muscle file finds the set's name again.
+    pub fn of_file(file: Option<&std::path::Path>) -> Option<Self> {
+        let same = |a: &std::path::Path, b: &std::path::Path| {
+            a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+        };
+        Self::ALL.into_iter().find(|n| match (n.path(), file) {
+            (None, None) => true,
+            (Some(p), Some(f)) => same(&p, f),
+            _ => false,
+        })
+    }
+
     /// The parameters (built in: the same on any working directory).
     ///
     /// # Errors

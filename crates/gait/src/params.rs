@@ -76,6 +76,12 @@ pub struct StepParams {
     /// Free-form notes (what the file is, where it came from).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
+    /// The named muscle set the step was made for (`shipped`, `calibrated`; see
+    /// [`crate::muscle_sets::MuscleSetName`]). `metab walk simulate` and `metab reproduce`
+    /// use it when no `--muscles` is given; absent = the shipped set. `metab walk
+    /// optimise` writes it into `best.json` when it ran on a named set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscles: Option<String>,
 }
 
 impl StepParams {
@@ -114,6 +120,13 @@ impl StepParams {
                 "stim_floor = {} must be in [0, 1]",
                 self.stim_floor
             )));
+        }
+        if let Some(m) = &self.muscles {
+            if crate::muscle_sets::MuscleSetName::from_name(m).is_none() {
+                return Err(GaitError::InvalidParams(format!(
+                    "muscles = {m:?} is not a named muscle set (shipped, calibrated)"
+                )));
+            }
         }
         for name in self.excitations.keys() {
             if !(0..N_MUSCLES).any(|i| muscle_name(i) == *name) {
@@ -289,6 +302,7 @@ mod tests {
                 .map(|i| (muscle_name(i), BlockExcitation::off()))
                 .collect(),
             notes: None,
+            muscles: None,
         }
     }
 
@@ -296,6 +310,11 @@ mod tests {
     fn validation_catches_missing_and_unknown_muscles() {
         let mut p = all_off();
         assert!(p.validate().is_ok());
+        p.muscles = Some("calibrated".into());
+        assert!(p.validate().is_ok());
+        p.muscles = Some("strong".into());
+        assert!(matches!(p.validate(), Err(GaitError::InvalidParams(_))));
+        p.muscles = None;
         p.excitations.remove("soleus_l");
         assert!(matches!(p.validate(), Err(GaitError::InvalidParams(_))));
         let mut p = all_off();

@@ -618,6 +618,8 @@ pub fn run_search<S: ProgressSink + 'static>(
         "metab walk optimise, run {}: {}; best cost {:.6}",
         manifest.run_id, spec.command, best_cost
     ));
+    params.muscles = metab_gait::muscle_sets::MuscleSetName::of_file(spec.model.muscles.as_deref())
+        .map(|n| n.as_str().to_string());
     write_json(&inv.out.join("best.json"), &params)?;
     let summary = RunSummary {
         run_id: manifest.run_id.clone(),

@@ -580,6 +580,7 @@ impl WalkProblem {
             },
             excitations,
             notes: None,
+            muscles: None,
         })
     }
 
@@ -684,6 +685,7 @@ impl WalkProblem {
             },
             excitations: (0..N_MUSCLES).map(|m| (muscle_name(m), ex[m])).collect(),
             notes: None,
+            muscles: None,
         };
         self.encode(&p)
     }
