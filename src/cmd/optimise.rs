@@ -270,6 +270,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         out: a.out.clone(),
         resume: a.resume,
         threads: a.threads,
+        stop: None,
     };
     // run_search refuses a directory that already holds a run; check before starting the
     // log there, for a clear message and no stray log file.

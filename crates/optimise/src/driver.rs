@@ -11,6 +11,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
@@ -288,6 +289,8 @@ struct Observer<S: ProgressSink> {
     popsize: u64,
     /// CMA-ES restarts already reported.
     restarts_seen: u64,
+    /// The caller's stop flag ([`Invocation::stop`]).
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl<S: ProgressSink> Observer<S> {
@@ -300,6 +303,12 @@ impl<S: ProgressSink> Observer<S> {
         gen_best: f64,
         sigma: Option<f64>,
     ) -> Result<(), Error> {
+        // Checked before anything of this generation is recorded: the executor saves the
+        // generation's checkpoint only after its observers, so a stop here keeps the
+        // previous generation's, and a resume redoes this one exactly.
+        if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+            return Err(Error::msg(STOPPED));
+        }
         // Re-simulating the best for its numbers runs in the solver thread while the
         // workers wait: at most every 10th generation (and whenever none is known yet).
         let due = generation.is_multiple_of(10) || self.best_summary.is_none();
@@ -379,6 +388,13 @@ pub struct Invocation {
     pub resume: bool,
     /// Rayon threads (`None` = all cores).
     pub threads: Option<usize>,
+    /// A stop flag of the caller's (`None`: argmin's own Ctrl-C handler stops the run).
+    /// With one, argmin installs no handler; once the flag is set the run stops at the end
+    /// of the current generation with [`OptimiseError::Stopped`], leaving the checkpoint of
+    /// the last finished generation, so a resume continues exactly where it would have
+    /// gone on. For callers running several searches in one process (`metab walk sweep`),
+    /// where argmin's handler would reach only the first.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// Run (or resume) a walking search. On Ctrl-C the run stops after the current
@@ -466,8 +482,17 @@ pub fn run_search<S: ProgressSink + 'static>(
         evals_base: 0,
         popsize: 0,
         restarts_seen: 0,
+        stop: inv.stop.clone(),
     };
-    let run_err = |e: Error| OptimiseError::Run(format!("{e:#}"));
+    let handle_ctrlc = inv.stop.is_none();
+    let stopped = || inv.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
+    let run_err = |e: Error| {
+        if stopped() && e.to_string() == STOPPED {
+            OptimiseError::Stopped
+        } else {
+            OptimiseError::Run(format!("{e:#}"))
+        }
+    };
 
     let (best_x, best_cost, evaluations, generations, wall_s, reason, interrupted) =
         match spec.solver {
@@ -505,6 +530,7 @@ pub fn run_search<S: ProgressSink + 'static>(
                         Executor::new(problem.clone(), solver)
                             .configure(|_| state)
                             .checkpointing(cp)
+                            .ctrlc(handle_ctrlc)
                             .add_observer(observer, ObserverMode::Always)
                             .run()
                     })
@@ -576,6 +602,7 @@ pub fn run_search<S: ProgressSink + 'static>(
                         let exec = Executor::new(problem.clone(), solver)
                             .configure(|_| state)
                             .checkpointing(cp)
+                            .ctrlc(handle_ctrlc)
                             .add_observer(observer, ObserverMode::Always);
                         match timeout {
                             Some(t) => exec.timeout(t).run(),
@@ -640,6 +667,9 @@ pub fn run_search<S: ProgressSink + 'static>(
     write_json(&inv.out.join("summary.json"), &summary)?;
     Ok(summary)
 }
+
+/// The observer's error when the caller's stop flag is set.
+const STOPPED: &str = "stopped by the caller";
 
 /// Evaluate the best point again and correlate its angles with Winter's.
 fn finish(

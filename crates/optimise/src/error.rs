@@ -51,6 +51,10 @@ pub enum OptimiseError {
         #[source]
         source: std::io::Error,
     },
+    /// The caller's stop flag ([`crate::driver::Invocation::stop`]) ended the run; its
+    /// checkpoint holds the last finished generation.
+    #[error("stopped before the end of the search (resumable from its checkpoint)")]
+    Stopped,
     /// An error raised inside argmin's executor or the cost function.
     #[error("optimisation run failed: {0}")]
     Run(String),

@@ -44,6 +44,7 @@ fn interrupted_run_resumes_to_the_uninterrupted_result() {
         out: out_a.clone(),
         resume: false,
         threads: Some(2),
+        stop: None,
     };
     let first = run_search(model.clone(), Some(spec.clone()), &inv_a, Interrupter).unwrap();
     assert!(first.interrupted, "stop: {}", first.stop);
@@ -61,6 +62,7 @@ fn interrupted_run_resumes_to_the_uninterrupted_result() {
         out: out_b.clone(),
         resume: false,
         threads: Some(1),
+        stop: None,
     };
     let straight = run_search(model, Some(spec), &inv_b, Quiet).unwrap();
     assert_eq!(resumed.evaluations, straight.evaluations);

@@ -26,6 +26,7 @@ fn fresh_run_writes_files_and_refuses_reuse() {
         out: out.clone(),
         resume: false,
         threads: Some(2),
+        stop: None,
     };
     let spec = RunSpec::new(1.2, SolverKind::Cmaes, Budget::Evaluations(60), 3);
     let s = run_search(model(), Some(spec.clone()), &inv, Quiet).expect("run");
@@ -69,6 +70,7 @@ fn resume_without_a_run_is_an_error() {
         out: out.clone(),
         resume: true,
         threads: Some(1),
+        stop: None,
     };
     assert!(run_search(model(), None, &inv, Quiet).is_err());
 }
@@ -95,6 +97,7 @@ fn pso_baseline_runs_and_reports() {
         out: out.clone(),
         resume: false,
         threads: Some(2),
+        stop: None,
     };
     let spec = RunSpec::new(1.2, SolverKind::Pso, Budget::Evaluations(72), 3);
     let s = run_search(model(), Some(spec), &inv, Quiet).expect("pso run");

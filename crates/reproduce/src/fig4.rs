@@ -386,7 +386,9 @@ pub fn paper_consistency_note(r: &Fig4Result) -> Option<String> {
     let (lo, hi) = sw
         .ratio
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     Some(format!(
         "Why the paper's Fig. 4 ratio cannot follow from its constants alone. Per FMAX of mean force, the concentric \
          energy rate rises by heat {ch:.1} + CE work {cw:.1} = {cs:.1} W/kg, the eccentric one by heat {eh:.1} + CE work \
