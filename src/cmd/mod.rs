@@ -11,6 +11,8 @@ pub mod replay;
 pub mod reproduce;
 /// The walking rows and markdown report of `metab reproduce`.
 pub mod reproduce_walk;
+/// `metab walk sweep` and its hidden task command.
+pub mod sweep;
 pub mod walk;
 /// The run log of a walking simulation (used by walk, replay, plot and reproduce).
 pub mod walk_log;

@@ -387,8 +387,8 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The model files of a new run: absolute paths and their SHA-256.
-fn model_files(
+/// The model files of a new run: absolute paths and their SHA-256 (also `walk sweep`).
+pub(crate) fn model_files(
     mjcf: Option<&std::path::Path>,
     muscles: Option<&std::path::Path>,
 ) -> anyhow::Result<ModelFiles> {

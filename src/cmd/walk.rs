@@ -33,6 +33,12 @@ enum WalkCommand {
     Calibrate(ModelArgs),
     /// Search the minimum cost-of-transport step at a target speed (CMA-ES or PSO).
     Optimise(super::optimise::OptimiseArgs),
+    /// Sweep speeds x seeds: one `walk optimise` task each, on this machine's cores or as
+    /// a Slurm job array; gathers sweep.json, cot-vs-speed.svg and the best gait per speed.
+    Sweep(super::sweep::SweepArgs),
+    /// One task of a sweep (what each Slurm array task runs).
+    #[command(hide = true)]
+    SweepTask(super::sweep::SweepTaskArgs),
 }
 
 #[derive(Debug, Args)]
@@ -80,6 +86,8 @@ pub fn run(args: WalkArgs) -> anyhow::Result<ExitCode> {
         WalkCommand::Simulate(a) => run_simulate(a),
         WalkCommand::Calibrate(a) => run_calibrate(a),
         WalkCommand::Optimise(a) => super::optimise::run(a),
+        WalkCommand::Sweep(a) => super::sweep::run(a),
+        WalkCommand::SweepTask(a) => super::sweep::run_task_command(a),
     }
 }
 

@@ -1,0 +1,382 @@
+//! `metab walk sweep`: one walking optimisation per (speed, seed), each exactly what
+//! `metab walk optimise` runs, on this machine's cores or as a Slurm job array; then the
+//! gathered `sweep.json`, `cot-vs-speed.svg` and the best gait per speed (the library
+//! `metab-sweep` does the work; this module parses, prints and handles Ctrl-C).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use metab_optimise::driver::{Budget, RunSpec, SolverKind};
+use metab_optimise::WalkSettings;
+use metab_sweep::files::{holder, FolderLock};
+use metab_sweep::gather::SweepReport;
+use metab_sweep::local::{run_local, LocalEvent};
+use metab_sweep::slurm::{self, SlurmOptions, EXIT_BUSY};
+use metab_sweep::{
+    gather, parse_speeds, prepare, run_task, task_dir, task_states, SweepError, SweepPlan,
+    TaskProgress, TaskRun, SWEEP_LOCK,
+};
+
+/// Where the tasks run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    /// This machine: the tasks share its cores (--threads).
+    Local,
+    /// One `sbatch --array` of the tasks (needs sbatch, squeue and scancel on PATH).
+    Slurm,
+}
+
+/// Arguments of `metab walk sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Target speeds, m/s: LO:HI:STEP (inclusive: 0.8:1.6:0.1 is nine speeds) or a list
+    /// (1.0,1.2,1.4).
+    #[arg(long, value_name = "LO:HI:STEP|LIST", required_unless_present = "status")]
+    speeds: Option<String>,
+    /// Seeds per speed: 1..=N [default: 1].
+    #[arg(long, value_name = "N")]
+    seeds: Option<u64>,
+    /// Budget of each task, as `walk optimise --budget`: evaluations ("20000", the same
+    /// result anywhere) or time ("10m", "90s": machine-dependent).
+    #[arg(long, required_unless_present = "status")]
+    budget: Option<String>,
+    /// Problem settings of every task (as `walk optimise --settings`); each task replaces
+    /// the target speed.
+    #[arg(long, value_name = "FILE")]
+    settings: Option<PathBuf>,
+    /// Population size of each task (CMA-ES λ) [default: 4 + ⌊3 ln n⌋, even].
+    #[arg(long)]
+    popsize: Option<usize>,
+    /// MJCF model [default: models/gait2d.xml].
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Muscle parameters: a named set or a file (as `walk optimise --muscles`).
+    #[arg(long, value_name = "NAME|FILE")]
+    muscles: Option<PathBuf>,
+    /// Sweep folder: plan.json, tasks/task-K/, sweep.json, cot-vs-speed.svg, best/.
+    /// Re-running the same sweep skips finished tasks and resumes checkpointed ones.
+    #[arg(long, value_name = "DIR", required_unless_present = "status")]
+    out: Option<PathBuf>,
+    /// Where the tasks run.
+    #[arg(long, value_enum, default_value_t = Backend::Local)]
+    backend: Backend,
+    /// Local backend: cores the tasks share [default: all].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Slurm: partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: time limit of each task (Slurm's formats, e.g. 30, 1:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: CPUs of each task (its threads) [default: 1].
+    #[arg(long, value_name = "C")]
+    cpus_per_task: Option<usize>,
+    /// Only show where each task of the sweep in DIR stands (done, running, interrupted,
+    /// failed, lost, pending), for either backend.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["speeds", "out", "budget"])]
+    status: Option<PathBuf>,
+}
+
+/// Arguments of the hidden `metab walk sweep-task` (what each Slurm array task runs).
+#[derive(Debug, Args)]
+pub struct SweepTaskArgs {
+    /// The task folder (DIR/tasks/task-K).
+    dir: PathBuf,
+    /// Rayon threads of the search.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+}
+
+/// A stop flag set by Ctrl-C (and SIGTERM, as `scancel` sends); a second signal exits at
+/// once.
+fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let count = AtomicU32::new(0);
+    ctrlc::set_handler(move || {
+        if count.fetch_add(1, Ordering::SeqCst) > 0 {
+            std::process::exit(130);
+        }
+        s.store(true, Ordering::SeqCst);
+        eprintln!("metab: stopping after the current generation of each running task (again to quit at once)");
+    })
+    .context("installing the Ctrl-C handler")?;
+    Ok(stop)
+}
+
+/// Runs the hidden `metab walk sweep-task DIR`.
+///
+/// # Errors
+/// A task folder that does not hold a task, the search's error.
+pub fn run_task_command(a: SweepTaskArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
+    let stop = stop_flag()?;
+    match run_task(&a.dir, a.threads, Some(stop)) {
+        Ok(TaskRun::AlreadyDone(_)) => {
+            eprintln!("{}: already done", a.dir.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Ok(TaskRun::Finished(r)) => {
+            eprintln!(
+                "{}: done, cost {:.4} after {} evaluations, {:.1} s",
+                a.dir.display(),
+                r.found.best_cost,
+                r.found.evaluations,
+                r.timing.wall_s
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Ok(TaskRun::Stopped) => {
+            eprintln!("{}: stopped; a re-run resumes it", a.dir.display());
+            Ok(ExitCode::from(130))
+        }
+        Err(e @ SweepError::Locked { .. }) => {
+            eprintln!("metab: error: {e}");
+            Ok(ExitCode::from(EXIT_BUSY as u8))
+        }
+        Err(e) => Err(e).with_context(|| format!("sweep task {}", a.dir.display())),
+    }
+}
+
+/// Runs `metab walk sweep`.
+///
+/// # Errors
+/// Bad arguments, a folder holding another sweep or in use, a backend that cannot start.
+pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
+    if let Some(dir) = &a.status {
+        print_status(dir)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let out = a.out.clone().context("--out is required")?;
+    let speeds = parse_speeds(a.speeds.as_deref().unwrap_or_default())?;
+    let budget: Budget = a.budget.as_deref().unwrap_or_default().parse()?;
+    let seeds = a.seeds.unwrap_or(1);
+    if a.backend == Backend::Local {
+        for (flag, given) in [
+            ("--partition", a.partition.is_some()),
+            ("--time", a.time.is_some()),
+            ("--cpus-per-task", a.cpus_per_task.is_some()),
+        ] {
+            anyhow::ensure!(!given, "{flag} applies to --backend slurm");
+        }
+    } else {
+        anyhow::ensure!(
+            a.threads.is_none(),
+            "--threads applies to --backend local (with slurm, use --cpus-per-task)"
+        );
+    }
+    if let Some(t) = a.threads {
+        anyhow::ensure!(t >= 1, "--threads must be at least 1");
+    }
+    let mut base = RunSpec::new(1.0, SolverKind::Cmaes, budget, 1);
+    if let Some(path) = &a.settings {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("--settings: reading {}", path.display()))?;
+        base.settings = serde_json::from_str::<WalkSettings>(&text)
+            .with_context(|| format!("--settings: parsing {}", path.display()))?;
+    }
+    base.popsize = a.popsize;
+    base.model = super::optimise::model_files(a.model.as_deref(), a.muscles.as_deref())?;
+    let plan = SweepPlan::new(speeds, seeds, base).context("--settings")?;
+    let _lock = FolderLock::acquire(&out, SWEEP_LOCK, &holder("metab walk sweep"))?;
+    let tasks = prepare(&out, &plan)?;
+    let stop = stop_flag()?;
+    eprintln!(
+        "sweep {}: {} speeds x {} seeds = {} tasks, budget {} each ({} backend)",
+        out.display(),
+        plan.speeds.len(),
+        plan.seeds.len(),
+        tasks.len(),
+        a.budget.as_deref().unwrap_or_default(),
+        match a.backend {
+            Backend::Local => "local",
+            Backend::Slurm => "slurm",
+        }
+    );
+    match a.backend {
+        Backend::Local => {
+            let cores = a.threads.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+            });
+            let report = run_local(&out, &tasks, cores, &stop, &|e| match e {
+                LocalEvent::Started(t) => eprintln!(
+                    "  task {} ({} m/s, seed {}) started",
+                    t.index, t.speed_m_per_s, t.seed
+                ),
+                LocalEvent::Ran(t, Ok(TaskRun::Finished(r))) => eprintln!(
+                    "  task {} ({} m/s, seed {}) done: cost {:.4}, {:.1} s",
+                    t.index, t.speed_m_per_s, t.seed, r.found.best_cost, r.timing.wall_s
+                ),
+                LocalEvent::Ran(t, Ok(TaskRun::Stopped)) => {
+                    eprintln!("  task {} stopped (resumable)", t.index)
+                }
+                LocalEvent::Ran(_, Ok(TaskRun::AlreadyDone(_))) => {}
+                LocalEvent::Ran(t, Err(e)) => eprintln!("  task {} failed: {e}", t.index),
+            });
+            eprintln!(
+                "local: {} ran, {} already done, {} stopped, {} failed in {:.1} s ({} at a time, {} threads each)",
+                report.finished,
+                report.skipped,
+                report.stopped,
+                report.failed.len(),
+                report.wall_s,
+                report.jobs,
+                report.threads_per_task
+            );
+        }
+        Backend::Slurm => {
+            let pending: Vec<usize> = tasks
+                .iter()
+                .map(|t| t.index)
+                .filter(|&k| !task_dir(&out, k).join(metab_sweep::RESULT_FILE).exists())
+                .collect();
+            if pending.is_empty() {
+                eprintln!("slurm: every task is done already");
+            } else {
+                let opts = SlurmOptions {
+                    partition: a.partition.clone(),
+                    time: a.time.clone(),
+                    cpus_per_task: a.cpus_per_task.unwrap_or(1),
+                    metab: std::env::current_exe().context("locating the metab binary")?,
+                };
+                let out_abs = std::fs::canonicalize(&out)
+                    .with_context(|| format!("resolving {}", out.display()))?;
+                let job = slurm::submit(&out_abs, &pending, &opts)?;
+                eprintln!(
+                    "slurm: submitted array job {} ({} tasks); Ctrl-C cancels it",
+                    job.job_id,
+                    pending.len()
+                );
+                let mut last = String::new();
+                let cancelled = slurm::wait(
+                    &job.job_id,
+                    &stop,
+                    Duration::from_millis(500),
+                    &mut |states| {
+                        let running = states.iter().filter(|s| *s == "RUNNING").count();
+                        let now = format!(
+                            "{} active ({running} running, {} pending)",
+                            states.len(),
+                            states.iter().filter(|s| *s == "PENDING").count()
+                        );
+                        if now != last {
+                            eprintln!("  slurm {}: {now}", job.job_id);
+                            last = now;
+                        }
+                    },
+                )?;
+                if cancelled {
+                    eprintln!("slurm: cancelled array job {}", job.job_id);
+                }
+            }
+        }
+    }
+    let report = gather(&out, true, super::walk_log::git_commit())
+        .with_context(|| format!("gathering {}", out.display()))?;
+    print_report(&out, &report)?;
+    if report.done == report.tasks_total {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "{} of {} tasks unfinished; re-run the same command to finish them (finished tasks are skipped, interrupted ones resume)",
+            report.tasks_total - report.done,
+            report.tasks_total
+        );
+        Ok(ExitCode::from(1))
+    }
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+fn print_report(dir: &Path, r: &SweepReport) -> anyhow::Result<()> {
+    let mut o = std::io::stdout().lock();
+    writeln!(
+        o,
+        "{:>4} {:>6} {:>4} {:>11} {:>9} {:>7} {:>7} {:>7} {:>7} {:>8}",
+        "task", "speed", "seed", "status", "cost", "CoT", "W/kg", "step s", "step m", "wall s"
+    )?;
+    for t in &r.tasks {
+        writeln!(
+            o,
+            "{:>4} {:>6.3} {:>4} {:>11} {:>9} {:>7} {:>7} {:>7} {:>7} {:>8}",
+            t.index,
+            t.speed_m_per_s,
+            t.seed,
+            t.status.to_string(),
+            opt(t.best_cost, 4),
+            opt(t.cost_of_transport_j_per_kg_m, 3),
+            opt(t.metabolic_rate_w_per_kg, 3),
+            opt(t.step_time_s, 3),
+            opt(t.step_length_m, 3),
+            opt(t.wall_s, 1)
+        )?;
+    }
+    for b in &r.best {
+        writeln!(
+            o,
+            "best at {:.3} m/s: task {} (seed {}), cost {:.4}, CoT {} J/(kg·m){}",
+            b.speed_m_per_s,
+            b.task,
+            b.seed,
+            b.best_cost,
+            opt(b.cost_of_transport_j_per_kg_m, 3),
+            b.mcap
+                .as_ref()
+                .map_or(String::new(), |m| format!(", {}", m.display()))
+        )?;
+    }
+    writeln!(
+        o,
+        "wrote {0}/{1} and {0}/{2}",
+        dir.display(),
+        metab_sweep::SWEEP_FILE,
+        metab_sweep::CURVE_FILE
+    )?;
+    Ok(())
+}
+
+fn print_status(dir: &Path) -> anyhow::Result<()> {
+    let (_, rows) = task_states(dir)?;
+    let mut o = std::io::stdout().lock();
+    if let Some(job) = slurm::last_job(dir)? {
+        let active = slurm::active_states(&job.job_id).map_or_else(
+            |e| format!("squeue unavailable: {e}"),
+            |s| format!("{} active", s.len()),
+        );
+        writeln!(o, "slurm array job {}: {active}", job.job_id)?;
+    }
+    for (r, _) in &rows {
+        writeln!(
+            o,
+            "task {:>3}  {:>6.3} m/s  seed {:>3}  {}{}",
+            r.index,
+            r.speed_m_per_s,
+            r.seed,
+            r.status,
+            r.message
+                .as_ref()
+                .map_or(String::new(), |m| format!(": {m}"))
+        )?;
+    }
+    let count = |s: TaskProgress| rows.iter().filter(|(r, _)| r.status == s).count();
+    writeln!(
+        o,
+        "{} done, {} running, {} interrupted, {} failed, {} lost, {} pending",
+        count(TaskProgress::Done),
+        count(TaskProgress::Running),
+        count(TaskProgress::Interrupted),
+        count(TaskProgress::Failed),
+        count(TaskProgress::Lost),
+        count(TaskProgress::Pending)
+    )?;
+    Ok(())
+}
