@@ -37,7 +37,11 @@ enum Backend {
 pub struct SweepArgs {
     /// Target speeds, m/s: LO:HI:STEP (inclusive: 0.8:1.6:0.1 is nine speeds) or a list
     /// (1.0,1.2,1.4).
-    #[arg(long, value_name = "LO:HI:STEP|LIST", required_unless_present = "status")]
+    #[arg(
+        long,
+        value_name = "LO:HI:STEP|LIST",
+        required_unless_present = "status"
+    )]
     speeds: Option<String>,
     /// Seeds per speed: 1..=N [default: 1].
     #[arg(long, value_name = "N")]
