@@ -41,6 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             out,
             resume: true,
             threads,
+            stop: None,
         };
         let s = run_search(model, None, &inv, Lines)?;
         println!("{}", serde_json::to_string_pretty(&s)?);
@@ -79,6 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out,
         resume: false,
         threads,
+        stop: None,
     };
     let s = run_search(model, Some(spec), &inv, Lines)?;
     println!("{}", serde_json::to_string_pretty(&s)?);

@@ -38,17 +38,17 @@ fn main() {
         let mut knee = vec![];
         let mut ank = vec![];
         let mut grf = vec![];
-        for k in 0..n {
+        for (k, &f) in fr.iter().enumerate().take(n) {
             hip.push(tr.qpos[k][3]);
             knee.push(tr.qpos[k][4]);
             ank.push(tr.qpos[k][5]);
-            grf.push(fr[k]);
+            grf.push(f);
         }
-        for k in 0..n {
+        for (k, &f) in fl.iter().enumerate().take(n) {
             hip.push(tr.qpos[k][6]);
             knee.push(tr.qpos[k][7]);
             ank.push(tr.qpos[k][8]);
-            grf.push(fl[k]);
+            grf.push(f);
         }
         let pct: Vec<f64> = (0..2 * n)
             .map(|k| {

@@ -125,13 +125,14 @@ pub struct SweepReport {
     pub best: Vec<SpeedBest>,
 }
 
+/// A task's row and its result, if it has one.
+pub type TaskEntry = (SweepRow, Option<TaskResult>);
+
 /// Where each task of the sweep in `dir` stands, with its result if it has one.
 ///
 /// # Errors
 /// No sweep in `dir`, unreadable task files.
-pub fn task_states(
-    dir: &Path,
-) -> Result<(SweepPlan, Vec<(SweepRow, Option<TaskResult>)>), SweepError> {
+pub fn task_states(dir: &Path) -> Result<(SweepPlan, Vec<TaskEntry>), SweepError> {
     let plan = read_plan(dir)?;
     let host = hostname();
     let mut rows = Vec::new();
