@@ -152,11 +152,20 @@ pub fn task_states(dir: &Path) -> Result<(SweepPlan, Vec<TaskEntry>), SweepError
                 TaskState::Failed => (TaskProgress::Failed, s.message),
                 TaskState::Interrupted => (TaskProgress::Interrupted, s.message),
                 TaskState::Running => {
-                    // a process of this host that is gone did not finish it
+                    // The runner holds the task's lock while it runs (the OS releases it
+                    // however the runner ends): a free lock means nobody will finish it.
+                    // Where the lock cannot tell (another host's lock on a file system
+                    // without shared locks), a process of this host that is gone did not.
+                    let free = crate::files::FolderLock::acquire(
+                        &d,
+                        crate::TASK_LOCK,
+                        &crate::files::holder("status check"),
+                    )
+                    .is_ok();
                     let gone = s.host.as_deref() == Some(host.as_str())
                         && s.pid
                             .is_some_and(|p| !Path::new(&format!("/proc/{p}")).exists());
-                    if gone {
+                    if free || gone {
                         (
                             TaskProgress::Lost,
                             Some("its process ended without a result".into()),

@@ -12,7 +12,7 @@ use metab_sweep::files::FolderLock;
 use metab_sweep::local::run_local;
 use metab_sweep::{
     gather, prepare, run_task, task_dir, task_states, SweepError, SweepPlan, TaskProgress,
-    TaskResult, TaskRun, SWEEP_LOCK, TASK_LOCK,
+    TaskResult, TaskRun, TaskState, SWEEP_LOCK, TASK_LOCK,
 };
 
 fn tmpdir(name: &str) -> PathBuf {
@@ -165,6 +165,13 @@ fn a_second_sweep_or_runner_is_refused() {
         !t.join("status.json").exists(),
         "the refused runner leaves the task alone"
     );
+    // a "running" status is running while its runner holds the task's lock, lost after
+    metab_sweep::task::write_status(&t, TaskState::Running, None).unwrap();
+    let t2 = task_dir(&d, 2);
+    metab_sweep::task::write_status(&t2, TaskState::Running, None).unwrap();
+    let (_, rows) = task_states(&d).unwrap();
+    assert_eq!(rows[1].0.status, TaskProgress::Running);
+    assert_eq!(rows[2].0.status, TaskProgress::Lost);
     // another plan in the same folder
     let mut other = plan(40);
     other.speeds = vec![1.1];

@@ -680,3 +680,35 @@ pub fn simulate_and_log(
     };
     WalkLog::create(path, &inputs)?.simulate(model, params, opts)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_checks_its_options() {
+        let s = sampling(0.002, 2, None).unwrap();
+        assert_eq!((s.state_every, s.viz_every), (2, 6));
+        assert_eq!(
+            sampling(0.002, 1, None).unwrap().viz_every,
+            DEFAULT_VIZ_EVERY
+        );
+        for (every, viz, msg) in [
+            (0, None, "--log-every must be at least 1"),
+            (2, Some(3), "must be a positive multiple"),
+            (2, Some(0), "must be a positive multiple"),
+        ] {
+            let e = sampling(0.002, every, viz).unwrap_err();
+            assert!(matches!(e, WalkLogError::Sampling(_)));
+            assert!(e.to_string().contains(msg), "{e}");
+        }
+    }
+
+    #[test]
+    fn default_log_path_is_the_excitations_stem() {
+        assert_eq!(
+            default_log_path(Path::new("models/walk-1.2.json")),
+            PathBuf::from("walk-1.2.mcap")
+        );
+    }
+}
