@@ -37,6 +37,17 @@ pub enum EnergyError {
         /// The allowed names, in words.
         expected: &'static str,
     },
+    /// A computed rate came out NaN or infinite for inputs that passed validation (the
+    /// inputs' magnitudes together overflow); the message names the term and the state.
+    #[error("the {term} rate is not finite ({value}) for this muscle state: {inputs}")]
+    NonFiniteRate {
+        /// The rate term (`activation_heat`, ..., `total`).
+        term: &'static str,
+        /// The value computed.
+        value: f64,
+        /// The inputs, in words.
+        inputs: String,
+    },
     /// A value that the chosen model needs was not given.
     #[error("`{field}` is required by {needed_by}")]
     Missing {
@@ -88,4 +99,16 @@ pub(crate) fn within(
             expected,
         })
     }
+}
+
+/// Checks that `value` is finite, > 0 and within `range` (a physical magnitude from
+/// [`crate::limits`]; `expected` states the range in words).
+pub(crate) fn magnitude(
+    field: &'static str,
+    value: f64,
+    range: (f64, f64),
+    expected: &'static str,
+) -> Result<f64, EnergyError> {
+    positive(field, value)?;
+    within(field, value, range.0, range.1, expected)
 }

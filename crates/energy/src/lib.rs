@@ -61,6 +61,7 @@ mod body;
 mod error;
 pub mod heat;
 mod lanes;
+pub mod limits;
 mod options;
 mod params;
 mod pow;

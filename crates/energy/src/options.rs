@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, positive, EnergyError};
+use crate::error::{finite, magnitude, within, EnergyError};
+use crate::limits;
 
 /// Where the resting-rate floor on heat applies (UMB03: "the total heat rate is not
 /// allowed to fall below 1.0 W/kg when muscle active state is very low").
@@ -198,8 +199,13 @@ impl Smoothing {
     /// # Errors
     /// [`EnergyError`] naming `smoothing.b` or `smoothing.epsilon`.
     pub fn validate(&self) -> Result<(), EnergyError> {
-        positive("smoothing.b", self.b)?;
-        positive("smoothing.epsilon", self.epsilon())?;
+        magnitude("smoothing.b", self.b, limits::SMOOTHING_B, "1e-3 to 1e12")?;
+        magnitude(
+            "smoothing.epsilon",
+            self.epsilon(),
+            limits::SMOOTHING_EPSILON,
+            "1e-12 to 1e3",
+        )?;
         Ok(())
     }
 }
@@ -294,12 +300,19 @@ impl EnergyOptions {
         }
     }
 
-    /// Checks every field is finite and positive (the floor may be 0).
+    /// Checks every field is finite and in its range of [`crate::limits`]: S in
+    /// `[0.1, 10]`, the floor in `[0, 1000]` W/kg, ṼMAX_FT in `[0.1, 1000]`, the ratio in
+    /// `[0.1, 100]`, the smoothing's b in `[1e-3, 1e12]` and ε in `[1e-12, 1e3]`.
     ///
     /// # Errors
     /// [`EnergyError`] naming the first bad field.
     pub fn validate(&self) -> Result<(), EnergyError> {
-        positive("aerobic_factor", self.aerobic_factor)?;
+        magnitude(
+            "aerobic_factor",
+            self.aerobic_factor,
+            limits::AEROBIC_FACTOR,
+            "0.1 to 10 (the paper's are 1.0 and 1.5)",
+        )?;
         finite("heat_floor_w_per_kg", self.heat_floor_w_per_kg)?;
         if self.heat_floor_w_per_kg < 0.0 {
             return Err(EnergyError::OutOfRange {
@@ -308,8 +321,20 @@ impl EnergyOptions {
                 expected: ">= 0",
             });
         }
-        positive("vmax_ft", self.vmax_ft)?;
-        positive("ft_st_vmax_ratio", self.ft_st_vmax_ratio)?;
+        within(
+            "heat_floor_w_per_kg",
+            self.heat_floor_w_per_kg,
+            0.0,
+            limits::HEAT_FLOOR_W_PER_KG_MAX,
+            "0 to 1000 W/kg",
+        )?;
+        magnitude("vmax_ft", self.vmax_ft, limits::VMAX_FT, "0.1 to 1000 LCEOPT/s")?;
+        magnitude(
+            "ft_st_vmax_ratio",
+            self.ft_st_vmax_ratio,
+            limits::FT_ST_VMAX_RATIO,
+            "0.1 to 100",
+        )?;
         if let Some(smoothing) = &self.smoothing {
             smoothing.validate()?;
         }

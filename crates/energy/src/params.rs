@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{positive, within, EnergyError};
+use crate::error::{magnitude, within, EnergyError};
+use crate::limits;
 
 /// Specific tension σ used for muscle masses unless told otherwise, Pa (UMB03: 0.25 MPa).
 pub const SPECIFIC_TENSION_PA: f64 = 0.25e6;
@@ -25,8 +26,14 @@ pub fn muscle_mass_kg(
     pcsa_m2 * density_kg_per_m3 * lce_opt_m
 }
 
+/// [`limits::MASS_KG`] in words.
+const MASS_RANGE: &str = "1e-9 kg to 1e4 kg";
+/// [`limits::FMAX_N`] in words.
+const FMAX_RANGE: &str = "1e-6 N to 1e8 N";
+
 /// How a muscle's mass is known: given directly (other models and tools do), or derived
 /// from FMAX and LCEOPT through σ and ρ (UMB03 Eqs. 5–6).
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MuscleMass {
@@ -71,18 +78,32 @@ impl MuscleMass {
     /// [`EnergyError`] naming the first non-finite or non-positive input.
     pub fn resolve(&self) -> Result<f64, EnergyError> {
         match *self {
-            MuscleMass::Kg(m) => positive("mass_kg", m),
+            MuscleMass::Kg(m) => magnitude("mass_kg", m, limits::MASS_KG, MASS_RANGE),
             MuscleMass::FromFmax {
                 fmax_n,
                 lce_opt_m,
                 specific_tension_pa,
                 density_kg_per_m3,
-            } => Ok(muscle_mass_kg(
-                positive("fmax_n", fmax_n)?,
-                positive("lce_opt_m", lce_opt_m)?,
-                positive("specific_tension_pa", specific_tension_pa)?,
-                positive("density_kg_per_m3", density_kg_per_m3)?,
-            )),
+            } => {
+                let m = muscle_mass_kg(
+                    magnitude("fmax_n", fmax_n, limits::FMAX_N, FMAX_RANGE)?,
+                    magnitude("lce_opt_m", lce_opt_m, limits::LCE_OPT_M, "1e-6 m to 10 m")?,
+                    magnitude(
+                        "specific_tension_pa",
+                        specific_tension_pa,
+                        limits::MATERIAL,
+                        "1 to 1e9 Pa",
+                    )?,
+                    magnitude(
+                        "density_kg_per_m3",
+                        density_kg_per_m3,
+                        limits::MATERIAL,
+                        "1 to 1e9 kg/m³",
+                    )?,
+                );
+                // the mass these give, named as such (FMAX and LCEOPT are each in range)
+                magnitude("mass_kg (from fmax_n)", m, limits::MASS_KG, MASS_RANGE)
+            }
         }
     }
 }
@@ -163,7 +184,7 @@ impl EnergyParams {
     /// [`EnergyError`] naming `fmax_n` if it is not finite and > 0.
     pub fn with_fmax_n(self, fmax_n: f64) -> Result<Self, EnergyError> {
         Ok(EnergyParams {
-            fmax_n: Some(positive("fmax_n", fmax_n)?),
+            fmax_n: Some(magnitude("fmax_n", fmax_n, limits::FMAX_N, FMAX_RANGE)?),
             ..self
         })
     }

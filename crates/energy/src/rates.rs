@@ -53,6 +53,30 @@ impl EnergyRates {
         self.activation_heat + self.maintenance_heat + self.sl_heat
     }
 
+    /// `Ok` if every term is finite, else [`crate::EnergyError::NonFiniteRate`] naming the
+    /// first that is not, with `state` in words.
+    ///
+    /// # Errors
+    /// As said.
+    pub fn check_finite(&self, state: &MuscleState) -> Result<(), crate::EnergyError> {
+        for (term, value) in [
+            ("activation_heat", self.activation_heat),
+            ("maintenance_heat", self.maintenance_heat),
+            ("sl_heat", self.sl_heat),
+            ("work_rate", self.work_rate),
+            ("total", self.total),
+        ] {
+            if !value.is_finite() {
+                return Err(crate::EnergyError::NonFiniteRate {
+                    term,
+                    value,
+                    inputs: format!("{state:?}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The total in W for a muscle of `mass_kg`.
     pub fn total_w(&self, mass_kg: f64) -> f64 {
         self.total * mass_kg
@@ -219,6 +243,20 @@ impl MuscleEnergy {
         } else {
             self.rates_variant(state)
         }
+    }
+
+    /// The rates of a state from outside: [`MuscleState::validate`] first, then the
+    /// same rates as [`rates`](Self::rates), checked to be finite.
+    ///
+    /// # Errors
+    /// [`crate::EnergyError`] naming the first bad field of `state`, or
+    /// [`crate::EnergyError::NonFiniteRate`] if a term is not finite (the ranges of
+    /// [`crate::limits`] are meant to make that impossible; this keeps it so).
+    pub fn checked_rates(&self, state: &MuscleState) -> Result<EnergyRates, crate::EnergyError> {
+        state.validate()?;
+        let r = self.rates(state);
+        r.check_finite(state)?;
+        Ok(r)
     }
 
     /// Any model but exact UMB03 (kept out of line so the default path stays small).

@@ -2,7 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, positive, within, EnergyError};
+use crate::error::{finite, magnitude, positive, within, EnergyError};
+use crate::limits;
 
 /// One muscle's state at an instant: the inputs of the energy-rate model.
 ///
@@ -29,7 +30,8 @@ pub struct MuscleState {
 
 impl MuscleState {
     /// Checks that every field is finite and in range: STIM and ACT in `[0, 1]`,
-    /// LCE and LCEOPT > 0, FCE ≥ 0, FISO in `[0, 1]`.
+    /// LCE in `(0, 100 m]`, LCEOPT in `[1 µm, 10 m]`, |VCE| ≤ 1000 LCEOPT/s, FCE in
+    /// `[0, 1e9 N]`, FISO in `[0, 1]` (the ranges of [`crate::limits`]).
     ///
     /// [`crate::rates`] does not check (it is on the hot path of a simulation); call this
     /// on states that come from outside.
@@ -39,9 +41,21 @@ impl MuscleState {
     pub fn validate(&self) -> Result<(), EnergyError> {
         within("stim", self.stim, 0.0, 1.0, "0 to 1")?;
         within("act", self.act, 0.0, 1.0, "0 to 1")?;
-        positive("lce_m", self.lce)?;
-        positive("lce_opt_m", self.lce_opt)?;
+        magnitude("lce_m", self.lce, (0.0, limits::LCE_M_MAX), "0 < LCE <= 100 m")?;
+        magnitude(
+            "lce_opt_m",
+            self.lce_opt,
+            limits::LCE_OPT_M,
+            "1e-6 m to 10 m",
+        )?;
         finite("vce_m_per_s", self.vce)?;
+        if self.vce.abs() > limits::VCE_REL_MAX * self.lce_opt {
+            return Err(EnergyError::OutOfRange {
+                field: "vce_m_per_s",
+                value: self.vce,
+                expected: "|VCE| <= 1000 LCEOPT/s (VMAX is 12 LCEOPT/s)",
+            });
+        }
         finite("fce_n", self.fce)?;
         if self.fce < 0.0 {
             return Err(EnergyError::OutOfRange {
@@ -50,6 +64,7 @@ impl MuscleState {
                 expected: ">= 0 (a muscle only pulls)",
             });
         }
+        within("fce_n", self.fce, 0.0, limits::FCE_N_MAX, "0 to 1e9 N")?;
         within("fiso", self.fiso, 0.0, 1.0, "0 to 1")?;
         Ok(())
     }
