@@ -178,3 +178,35 @@ fn force_dependent_bhargava_needs_fmax_and_bad_model_names_fail() {
     assert_eq!(code, 2);
     assert!(err.contains("--model bhargava04"), "{err}");
 }
+
+/// Issue #17, item 1: finite inputs whose rates overflow were printed as `null` with
+/// exit 0; now each is an error line naming the input, and the command-line forms refuse
+/// to start.
+#[test]
+fn inputs_whose_rates_overflow_are_errors_naming_the_input_never_null() {
+    let huge_vce = r#"{"ft_percent":20,"stim":1,"act":1,"lce_m":0.055,"lce_opt_m":0.055,"vce_m_per_s":1e308,"fce_n":100,"mass_kg":0.2}"#;
+    let huge_s = SOLEUS_VMAX.replace("\"aerobic_factor\":1", "\"aerobic_factor\":1e308");
+    let tiny_mass = SOLEUS_VMAX.replace("\"fmax_n\":3000", "\"mass_kg\":1e-308");
+    let input = format!("{huge_vce}\n{huge_s}\n{tiny_mass}\n{SOLEUS_VMAX}\n");
+    let (code, out, _) = run_energy(&[], &input);
+    assert_eq!(code, 1, "{out}");
+    assert!(!out.contains("null"), "{out}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 4);
+    for (v, field) in lines.iter().zip(["vce_m_per_s", "aerobic_factor", "mass_kg"]) {
+        let e = v["error"].as_str().unwrap_or_else(|| panic!("no error: {v}"));
+        assert!(e.contains(field), "{e}");
+    }
+    assert!(lines[3]["total"].as_f64().unwrap().is_finite());
+
+    for args in [["--aerobic-factor", "1e308"], ["--smooth", "1e-308"]] {
+        let (code, out, err) = run_energy(&args, &format!("{SOLEUS_VMAX}\n"));
+        assert_eq!(code, 2, "{args:?}: {out}");
+        assert!(out.is_empty(), "{out}");
+        let name = if args[0] == "--smooth" { "smoothing" } else { "aerobic_factor" };
+        assert!(err.contains(name), "{err}");
+    }
+}

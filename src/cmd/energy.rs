@@ -215,8 +215,7 @@ fn evaluate(text: &str, defaults: &EnergyOptions) -> anyhow::Result<OutputLine> 
         fce: input.fce_n,
         fiso: input.fiso,
     };
-    state.validate()?;
-    let r = MuscleEnergy::new(&params, &opts)?.rates(&state);
+    let r = MuscleEnergy::new(&params, &opts)?.checked_rates(&state)?;
     Ok(OutputLine {
         model: opts.model.name(),
         activation_heat: r.activation_heat,

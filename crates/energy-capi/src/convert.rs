@@ -1,7 +1,7 @@
 //! Checked conversions from the C structs to the energy crate's types.
 
 use metab_energy::{
-    Bhargava04Shortening, EnergyModel, EnergyOptions, EnergyParams, EnergyRates, HeatFloor,
+    limits, Bhargava04Shortening, EnergyModel, EnergyOptions, EnergyParams, EnergyRates, HeatFloor,
     MuscleEnergy, MuscleMass, MuscleState, SlowTwitchCap, Smoothing,
 };
 
@@ -97,11 +97,11 @@ pub(crate) fn muscle(m: &MetabMuscle, opts: &EnergyOptions) -> Result<MuscleEner
     MuscleEnergy::new(&params, opts).map_err(|e| e.to_string())
 }
 
-/// Whether `s` passes [`MuscleState::validate`]: the same conditions as comparisons only
-/// (NaN fails every one), combined without branches, for the hot path.
+/// Whether `s` passes [`MuscleState::validate`]: the same conditions (the ranges of
+/// [`limits`]) as comparisons only (NaN fails every one), combined without branches, for
+/// the hot path.
 #[inline]
 pub(crate) fn state_ok(s: &MetabMuscleState) -> bool {
-    let inf = f64::INFINITY;
     (s.stim >= 0.0)
         & (s.stim <= 1.0)
         & (s.act >= 0.0)
@@ -109,12 +109,23 @@ pub(crate) fn state_ok(s: &MetabMuscleState) -> bool {
         & (s.fiso >= 0.0)
         & (s.fiso <= 1.0)
         & (s.lce_m > 0.0)
-        & (s.lce_m < inf)
-        & (s.lce_opt_m > 0.0)
-        & (s.lce_opt_m < inf)
+        & (s.lce_m <= limits::LCE_M_MAX)
+        & (s.lce_opt_m >= limits::LCE_OPT_M.0)
+        & (s.lce_opt_m <= limits::LCE_OPT_M.1)
         & (s.fce_n >= 0.0)
-        & (s.fce_n < inf)
-        & (s.vce_m_per_s.abs() < inf)
+        & (s.fce_n <= limits::FCE_N_MAX)
+        & (s.vce_m_per_s.abs() <= limits::VCE_REL_MAX * s.lce_opt_m)
+}
+
+/// Whether every term of `r` is finite (the last guard before a rate leaves the library;
+/// the ranges of [`limits`] are meant to make it always true).
+#[inline]
+pub(crate) fn rates_ok(r: &EnergyRates) -> bool {
+    r.activation_heat.is_finite()
+        & r.maintenance_heat.is_finite()
+        & r.sl_heat.is_finite()
+        & r.work_rate.is_finite()
+        & r.total.is_finite()
 }
 
 /// The energy crate's state from the C one (unchecked: see [`state_ok`], [`state`]).
@@ -163,11 +174,17 @@ mod tests {
             -1.0,
             -0.0,
             0.0,
+            1e-308,
             1e-300,
+            1e-7,
             0.5,
             1.0,
             1.0 + 1e-15,
             7.0,
+            99.0,
+            200.0,
+            1e10,
+            1e308,
             f64::INFINITY,
         ];
         let base = MetabMuscleState {
@@ -196,6 +213,6 @@ mod tests {
                 checked += 1;
             }
         }
-        assert_eq!(checked, 77);
+        assert_eq!(checked, 7 * values.len());
     }
 }

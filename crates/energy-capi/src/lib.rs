@@ -258,7 +258,7 @@ pub unsafe extern "C" fn metab_energy_rates(
             fce_n,
             fiso,
         })?;
-        Ok(model.rates(&state))
+        model.checked_rates(&state).map_err(|e| e.to_string())
     });
     match evaluated {
         Ok(r) => {
@@ -367,7 +367,11 @@ fn evaluate(
         if !convert::state_ok(s) {
             return bad_state(i, s);
         }
-        out.write(i, m.rates(&convert::state_unchecked(s)).into());
+        let r = m.rates(&convert::state_unchecked(s));
+        if !convert::rates_ok(&r) {
+            return bad_rates(i, m, s);
+        }
+        out.write(i, r.into());
     }
     last_error::clear();
     METAB_OK
@@ -380,6 +384,17 @@ fn bad_state(i: usize, s: &MetabMuscleState) -> i32 {
     let message = match convert::state(s) {
         Err(e) => format!("muscle {i}: {e}"),
         Ok(_) => format!("muscle {i}: invalid state"),
+    };
+    fail(METAB_ERROR_INVALID_ARGUMENT, &message)
+}
+
+/// The error for muscle `i`'s rates that came out not finite (off the hot path).
+#[cold]
+#[inline(never)]
+fn bad_rates(i: usize, m: &MuscleEnergy, s: &MetabMuscleState) -> i32 {
+    let message = match m.checked_rates(&convert::state_unchecked(s)) {
+        Err(e) => format!("muscle {i}: {e}"),
+        Ok(_) => format!("muscle {i}: a rate is not finite"),
     };
     fail(METAB_ERROR_INVALID_ARGUMENT, &message)
 }

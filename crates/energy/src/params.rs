@@ -33,7 +33,6 @@ const FMAX_RANGE: &str = "1e-6 N to 1e8 N";
 
 /// How a muscle's mass is known: given directly (other models and tools do), or derived
 /// from FMAX and LCEOPT through σ and ρ (UMB03 Eqs. 5–6).
-
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MuscleMass {

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, magnitude, positive, within, EnergyError};
+use crate::error::{finite, magnitude, within, EnergyError};
 use crate::limits;
 
 /// One muscle's state at an instant: the inputs of the energy-rate model.
