@@ -196,8 +196,13 @@ fn inputs_whose_rates_overflow_are_errors_naming_the_input_never_null() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(lines.len(), 4);
-    for (v, field) in lines.iter().zip(["vce_m_per_s", "aerobic_factor", "mass_kg"]) {
-        let e = v["error"].as_str().unwrap_or_else(|| panic!("no error: {v}"));
+    for (v, field) in lines
+        .iter()
+        .zip(["vce_m_per_s", "aerobic_factor", "mass_kg"])
+    {
+        let e = v["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("no error: {v}"));
         assert!(e.contains(field), "{e}");
     }
     assert!(lines[3]["total"].as_f64().unwrap().is_finite());
@@ -206,7 +211,11 @@ fn inputs_whose_rates_overflow_are_errors_naming_the_input_never_null() {
         let (code, out, err) = run_energy(&args, &format!("{SOLEUS_VMAX}\n"));
         assert_eq!(code, 2, "{args:?}: {out}");
         assert!(out.is_empty(), "{out}");
-        let name = if args[0] == "--smooth" { "smoothing" } else { "aerobic_factor" };
+        let name = if args[0] == "--smooth" {
+            "smoothing"
+        } else {
+            "aerobic_factor"
+        };
         assert!(err.contains(name), "{err}");
     }
 }

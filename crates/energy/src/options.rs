@@ -328,7 +328,12 @@ impl EnergyOptions {
             limits::HEAT_FLOOR_W_PER_KG_MAX,
             "0 to 1000 W/kg",
         )?;
-        magnitude("vmax_ft", self.vmax_ft, limits::VMAX_FT, "0.1 to 1000 LCEOPT/s")?;
+        magnitude(
+            "vmax_ft",
+            self.vmax_ft,
+            limits::VMAX_FT,
+            "0.1 to 1000 LCEOPT/s",
+        )?;
         magnitude(
             "ft_st_vmax_ratio",
             self.ft_st_vmax_ratio,

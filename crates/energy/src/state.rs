@@ -41,7 +41,12 @@ impl MuscleState {
     pub fn validate(&self) -> Result<(), EnergyError> {
         within("stim", self.stim, 0.0, 1.0, "0 to 1")?;
         within("act", self.act, 0.0, 1.0, "0 to 1")?;
-        magnitude("lce_m", self.lce, (0.0, limits::LCE_M_MAX), "0 < LCE <= 100 m")?;
+        magnitude(
+            "lce_m",
+            self.lce,
+            (0.0, limits::LCE_M_MAX),
+            "0 < LCE <= 100 m",
+        )?;
         magnitude(
             "lce_opt_m",
             self.lce_opt,

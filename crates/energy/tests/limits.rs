@@ -3,8 +3,8 @@
 //! values inside the ranges is finite.
 
 use metab_energy::{
-    limits, Bhargava04Shortening, EnergyError, EnergyModel, EnergyOptions, EnergyParams,
-    HeatFloor, MuscleEnergy, MuscleMass, MuscleState, SlowTwitchCap, Smoothing,
+    limits, Bhargava04Shortening, EnergyError, EnergyModel, EnergyOptions, EnergyParams, HeatFloor,
+    MuscleEnergy, MuscleMass, MuscleState, SlowTwitchCap, Smoothing,
 };
 
 fn field_of(e: &EnergyError) -> String {
