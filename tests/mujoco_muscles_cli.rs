@@ -156,3 +156,45 @@ fn bad_inputs_fail_with_the_actuator_or_row_named() {
         let _ = std::fs::remove_file(p);
     }
 }
+
+/// Issue #17, item 1: a muscle `mass_kg` of 1e308 or `--aerobic-factor=1e308` passed
+/// "finite and positive" and gave exit 0 with NaN/inf rates; now each refuses to start,
+/// naming the input.
+#[test]
+fn magnitudes_whose_rates_overflow_are_refused_naming_the_input() {
+    let (xml, ctrl, toml) = (
+        models().join("arm.xml"),
+        models().join("arm-ctrl.csv"),
+        models().join("arm-muscles.toml"),
+    );
+    let heavy = std::fs::read_to_string(&toml)
+        .unwrap()
+        .replace("mass_kg = 0.12", "mass_kg = 1e308");
+    assert!(heavy.contains("1e308"));
+    let heavy = scratch("heavy.toml", &heavy);
+    let cases: [(Vec<&str>, &str); 2] = [
+        (
+            vec![path(&xml), "--ctrl", path(&ctrl), "--muscles", path(&heavy)],
+            "mass_kg",
+        ),
+        (
+            vec![
+                path(&xml),
+                "--ctrl",
+                path(&ctrl),
+                "--muscles",
+                path(&toml),
+                "--aerobic-factor=1e308",
+            ],
+            "aerobic_factor",
+        ),
+    ];
+    for (args, needle) in cases {
+        let (code, out, err) = metab(&args);
+        assert_eq!(code, 2, "{args:?}: {out}");
+        assert!(err.contains(needle), "{err}");
+        assert!(err.contains("1e308"), "the value is printed short: {err}");
+        assert!(!out.contains("NaN") && !out.contains("null"), "{out}");
+    }
+    std::fs::remove_file(heavy).ok();
+}

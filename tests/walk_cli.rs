@@ -117,3 +117,35 @@ fn calibrate_prints_every_muscle() {
     }
     assert!(s.contains("met by every muscle"));
 }
+
+/// Issue #17, item 1: one muscle's `fmax_n` = 1e-308 in the muscle file passed "finite
+/// and positive" and gave exit 0 with NaN energy; now it is refused naming the field.
+#[test]
+fn a_muscle_fmax_whose_rates_overflow_is_refused() {
+    let dir = std::env::temp_dir().join(format!("metab-walk-cli-fmax-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/models/muscles.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shipped).unwrap()).unwrap();
+    v["muscles"][0]["params"]["fmax_n"] = serde_json::json!(1e-308);
+    let tiny = dir.join("tiny.json");
+    std::fs::write(&tiny, v.to_string()).unwrap();
+    let out = metab()
+        .args([
+            "walk",
+            "simulate",
+            "--excitations",
+            EXAMPLE,
+            "--no-log",
+            "--json",
+        ])
+        .args(["--muscles", tiny.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("fmax_n"), "{err}");
+    assert!(err.contains("1e-308"), "the value is printed short: {err}");
+    assert!(out.stdout.is_empty());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -10,7 +10,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum EnergyError {
     /// A value that must be a finite number was NaN or infinite.
-    #[error("`{field}` must be a finite number, got {value}")]
+    #[error("`{field}` must be a finite number, got {value:?}")]
     NotFinite {
         /// Name of the field.
         field: &'static str,
@@ -18,7 +18,7 @@ pub enum EnergyError {
         value: f64,
     },
     /// A value outside its allowed range.
-    #[error("`{field}` = {value} is out of range: {expected}")]
+    #[error("`{field}` = {value:?} is out of range: {expected}")]
     OutOfRange {
         /// Name of the field.
         field: &'static str,

@@ -12,7 +12,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum MuscleError {
     /// A value that must be a finite number was NaN or infinite.
-    #[error("`{field}` must be a finite number, got {value}")]
+    #[error("`{field}` must be a finite number, got {value:?}")]
     NotFinite {
         /// Name of the parameter or input.
         field: &'static str,
@@ -20,7 +20,7 @@ pub enum MuscleError {
         value: f64,
     },
     /// A value outside its allowed range.
-    #[error("`{field}` = {value} is out of range: {expected}")]
+    #[error("`{field}` = {value:?} is out of range: {expected}")]
     OutOfRange {
         /// Name of the parameter or input.
         field: &'static str,
