@@ -181,6 +181,23 @@ fn fail(status: i32, message: &str) -> i32 {
     status
 }
 
+/// The error for array argument `name` of `n` elements refused by [`raw`]: NULL is
+/// [`METAB_ERROR_NULL_POINTER`], a count above [`raw::MAX_ELEMENTS`] is
+/// [`METAB_ERROR_INVALID_ARGUMENT`].
+#[cold]
+fn array_fail(name: &str, n: usize, e: raw::ArrayError) -> i32 {
+    match e {
+        raw::ArrayError::Null => fail(METAB_ERROR_NULL_POINTER, &format!("`{name}` is NULL")),
+        raw::ArrayError::TooLong => fail(
+            METAB_ERROR_INVALID_ARGUMENT,
+            &format!(
+                "`n` = {n} is more elements than `{name}` can have (at most {})",
+                raw::MAX_ELEMENTS
+            ),
+        ),
+    }
+}
+
 /// The options at `opts` (checked), or the defaults for NULL.
 ///
 /// # Safety
@@ -203,8 +220,8 @@ unsafe fn resolve_options(
 pub unsafe extern "C" fn metab_options_default(out: *mut MetabOptions) -> i32 {
     // SAFETY: forwarded contract: out is NULL or writable.
     match unsafe { raw::Out::new(out, 1) } {
-        None => fail(METAB_ERROR_NULL_POINTER, "`out` is NULL"),
-        Some(mut o) => {
+        Err(e) => array_fail("out", 1, e),
+        Ok(mut o) => {
             o.write(0, MetabOptions::default());
             last_error::clear();
             METAB_OK
@@ -238,8 +255,9 @@ pub unsafe extern "C" fn metab_energy_rates(
     out: *mut MetabRates,
 ) -> i32 {
     // SAFETY: forwarded contract: out is NULL or writable.
-    let Some(mut out) = (unsafe { raw::Out::new(out, 1) }) else {
-        return fail(METAB_ERROR_NULL_POINTER, "`out` is NULL");
+    let mut out = match unsafe { raw::Out::new(out, 1) } {
+        Ok(out) => out,
+        Err(e) => return array_fail("out", 1, e),
     };
     // SAFETY: forwarded contract: opts is NULL or valid.
     let evaluated = unsafe { resolve_options(opts) }.and_then(|o| {
@@ -283,9 +301,12 @@ pub unsafe extern "C" fn metab_model_new(
     n: usize,
 ) -> *mut MetabModel {
     // SAFETY: forwarded contract: muscles points to n valid MetabMuscle.
-    let Some(muscles) = (unsafe { raw::as_slice(muscles, n) }) else {
-        fail(METAB_ERROR_NULL_POINTER, "`muscles` is NULL");
-        return std::ptr::null_mut();
+    let muscles = match unsafe { raw::as_slice(muscles, n) } {
+        Ok(muscles) => muscles,
+        Err(e) => {
+            array_fail("muscles", n, e);
+            return std::ptr::null_mut();
+        }
     };
     // SAFETY: forwarded contract: opts is NULL or valid.
     let compiled = unsafe { resolve_options(opts) }.and_then(|o| {
@@ -339,12 +360,14 @@ pub unsafe extern "C" fn metab_model_rates(
         return fail(METAB_ERROR_NULL_POINTER, "`model` is NULL");
     };
     // SAFETY: forwarded contract: states points to n valid states.
-    let Some(states) = (unsafe { raw::as_slice(states, n) }) else {
-        return fail(METAB_ERROR_NULL_POINTER, "`states` is NULL");
+    let states = match unsafe { raw::as_slice(states, n) } {
+        Ok(states) => states,
+        Err(e) => return array_fail("states", n, e),
     };
     // SAFETY: forwarded contract: out points to n writable MetabRates.
-    let Some(mut out) = (unsafe { raw::Out::new(out, n) }) else {
-        return fail(METAB_ERROR_NULL_POINTER, "`out` is NULL");
+    let mut out = match unsafe { raw::Out::new(out, n) } {
+        Ok(out) => out,
+        Err(e) => return array_fail("out", n, e),
     };
     if n != model.muscles.len() {
         return fail(
@@ -431,10 +454,9 @@ pub unsafe extern "C" fn metab_energy_rates_batch(
     let model = unsafe { metab_model_new(opts, muscles, n) };
     if model.is_null() {
         // SAFETY: forwarded contract: muscles is NULL or valid.
-        return if unsafe { raw::as_slice(muscles, n) }.is_none() {
-            METAB_ERROR_NULL_POINTER
-        } else {
-            METAB_ERROR_INVALID_ARGUMENT
+        return match unsafe { raw::as_slice(muscles, n) } {
+            Err(raw::ArrayError::Null) => METAB_ERROR_NULL_POINTER,
+            _ => METAB_ERROR_INVALID_ARGUMENT,
         };
     }
     // SAFETY: model is live (just made); states and out per this function's contract.

@@ -15,22 +15,50 @@ pub(crate) unsafe fn as_ref<'a, T>(p: *const T) -> Option<&'a T> {
     unsafe { p.as_ref() }
 }
 
-/// A shared slice of `n` elements at `p`; `None` for NULL (an empty slice for n = 0).
+/// The most elements any array argument may have: far more muscles than any body has
+/// (a human has about 600), and small enough that `n * size_of::<T>()` cannot overflow
+/// (issue #17, item 9: `n = 2^62` with a 3-element array was read as a slice).
+pub(crate) const MAX_ELEMENTS: usize = 1 << 20;
+
+/// Why an array argument was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ArrayError {
+    /// The pointer is NULL.
+    Null,
+    /// The count is above [`MAX_ELEMENTS`] (or its size in bytes would overflow).
+    TooLong,
+}
+
+/// Whether `n` elements of `T` are a count an array can have: at most [`MAX_ELEMENTS`]
+/// and at most `isize::MAX` bytes.
+#[inline]
+pub(crate) fn count_ok<T>(n: usize) -> bool {
+    n <= MAX_ELEMENTS
+        && n.checked_mul(std::mem::size_of::<T>())
+            .is_some_and(|bytes| bytes <= isize::MAX as usize)
+}
+
+/// A shared slice of `n` elements at `p`; [`ArrayError::Null`] for NULL,
+/// [`ArrayError::TooLong`] for a count above [`MAX_ELEMENTS`] (an empty slice for n = 0).
 ///
 /// # Safety
 /// `p` is NULL or points to `n` valid, initialised, contiguous `T` not written during the
 /// call.
 #[inline]
-pub(crate) unsafe fn as_slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn as_slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], ArrayError> {
     if p.is_null() {
-        return None;
+        return Err(ArrayError::Null);
+    }
+    if !count_ok::<T>(n) {
+        return Err(ArrayError::TooLong);
     }
     if n == 0 {
-        return Some(&[]);
+        return Ok(&[]);
     }
     // SAFETY: p is non-NULL and, by the caller's contract, points to n initialised T that
-    // nobody writes during the call; a C array of T is aligned for T.
-    Some(unsafe { std::slice::from_raw_parts(p, n) })
+    // nobody writes during the call; a C array of T is aligned for T; n * size_of::<T>()
+    // is at most isize::MAX (checked above), as from_raw_parts requires.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
 /// Output memory for `len` values of `T` supplied by the caller (possibly uninitialised:
@@ -41,14 +69,19 @@ pub(crate) struct Out<T> {
 }
 
 impl<T> Out<T> {
-    /// The output array of `n` elements at `p`; `None` for NULL.
+    /// The output array of `n` elements at `p`; [`ArrayError::Null`] for NULL,
+    /// [`ArrayError::TooLong`] for a count above [`MAX_ELEMENTS`].
     ///
     /// # Safety
     /// `p` is NULL or points to `n` contiguous, aligned `T` writable by this call and not
     /// accessed otherwise during it.
     #[inline]
-    pub(crate) unsafe fn new(p: *mut T, n: usize) -> Option<Self> {
-        std::ptr::NonNull::new(p).map(|ptr| Out { ptr, len: n })
+    pub(crate) unsafe fn new(p: *mut T, n: usize) -> Result<Self, ArrayError> {
+        let ptr = std::ptr::NonNull::new(p).ok_or(ArrayError::Null)?;
+        if !count_ok::<T>(n) {
+            return Err(ArrayError::TooLong);
+        }
+        Ok(Out { ptr, len: n })
     }
 
     /// Number of elements.

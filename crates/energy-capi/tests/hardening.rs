@@ -118,3 +118,45 @@ fn the_per_step_call_refuses_a_state_whose_rates_overflow() {
     assert!(last_error().contains("muscle 0"), "{}", last_error());
     assert!(last_error().contains("vce_m_per_s"), "{}", last_error());
 }
+
+/// Issue #17, item 9: `metab_model_new(n = 2^62)` with a 3-element array returned a
+/// 0-muscle model; a count no array can have is an error naming `n`.
+#[test]
+fn counts_no_array_can_have_are_refused() {
+    let muscles = [MetabMuscle {
+        ft_percent: 20.0,
+        mass_kg: 0.2,
+        fmax_n: 0.0,
+    }; 3];
+    for n in [1usize << 62, usize::MAX, (1 << 20) + 1] {
+        // SAFETY: the count is refused before the array is read (that is the test); a
+        // wrong implementation would read past the 3 elements.
+        let model = unsafe { metab_model_new(std::ptr::null(), muscles.as_ptr(), n) };
+        assert!(model.is_null(), "n = {n} gave a model");
+        assert!(last_error().contains("`n`"), "{}", last_error());
+        assert!(last_error().contains(&n.to_string()), "{}", last_error());
+    }
+
+    // SAFETY: as above; muscles holds 3 valid elements.
+    let model = unsafe { metab_model_new(std::ptr::null(), muscles.as_ptr(), 3) };
+    assert!(!model.is_null(), "{}", last_error());
+    let states = [MetabMuscleState {
+        stim: 0.5,
+        act: 0.5,
+        lce_m: 0.055,
+        lce_opt_m: 0.055,
+        vce_m_per_s: 0.0,
+        fce_n: 10.0,
+        fiso: 1.0,
+    }; 3];
+    let mut out = [ZERO; 3];
+    // SAFETY: model is live; the count is refused before states/out are touched.
+    let status = unsafe { metab_model_rates(model, states.as_ptr(), 1 << 62, out.as_mut_ptr()) };
+    assert_eq!(status, METAB_ERROR_INVALID_ARGUMENT, "{}", last_error());
+    // SAFETY: model is live; states and out hold 3 elements each.
+    let status = unsafe { metab_model_rates(model, states.as_ptr(), 3, out.as_mut_ptr()) };
+    // SAFETY: model came from metab_model_new and is not used afterwards.
+    unsafe { metab_model_free(model) };
+    assert_eq!(status, METAB_OK, "{}", last_error());
+    assert!(out.iter().all(finite));
+}
