@@ -4,6 +4,10 @@ use std::io::Write;
 use std::process::{Command, Stdio};
 
 fn run_energy(args: &[&str], stdin: &str) -> (i32, String, String) {
+    run_energy_bytes(args, stdin.as_bytes())
+}
+
+fn run_energy_bytes(args: &[&str], stdin: &[u8]) -> (i32, String, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_metab"))
         .arg("energy")
         .args(args)
@@ -12,12 +16,7 @@ fn run_energy(args: &[&str], stdin: &str) -> (i32, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("metab runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin).unwrap();
     let out = child.wait_with_output().unwrap();
     (
         out.status.code().unwrap_or(-1),
@@ -218,4 +217,30 @@ fn inputs_whose_rates_overflow_are_errors_naming_the_input_never_null() {
         };
         assert!(err.contains(name), "{err}");
     }
+}
+
+/// Issue #17, item 8: one line that is not UTF-8 stopped the stream (exit 2, later lines
+/// never evaluated); now it is that line's error and the next lines are evaluated.
+#[test]
+fn a_line_that_is_not_utf8_is_its_own_error_and_the_stream_goes_on() {
+    let mut input = Vec::new();
+    input.extend_from_slice(SOLEUS_VMAX.as_bytes());
+    input.extend_from_slice(b"\n{\"ft_percent\":\xff\xfe20}\r\n");
+    input.extend_from_slice(SOLEUS_VMAX.as_bytes());
+    input.extend_from_slice(b"\r\n");
+    let (code, out, err) = run_energy_bytes(&[], &input);
+    assert_eq!(code, 1, "{out}\n{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3, "{out}");
+    assert!(lines[0]["total"].as_f64().unwrap().is_finite());
+    assert_eq!(lines[1]["line"], 2);
+    assert!(
+        lines[1]["error"].as_str().unwrap().contains("UTF-8"),
+        "{out}"
+    );
+    assert_eq!(lines[2]["total"], lines[0]["total"], "{out}");
+    assert!(err.contains("line 2"), "{err}");
 }

@@ -208,3 +208,43 @@ fn a_bad_model_is_a_clear_error() {
     assert!(err.contains("--muscles /nonexistent.json"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue #17, item 2 (and the budget part of item 3): `--solver pso --sigma0 1e308`
+/// panicked inside argmin ("cannot sample empty range", exit 101) and `--popsize 100000
+/// --budget 40` ran far past its budget; solver settings are checked before any file is
+/// written, with an error naming the setting.
+#[test]
+fn bad_solver_settings_are_refused_before_the_run_starts() {
+    let dir = temp_dir("optimise-cli", "solver");
+    let out = dir.join("run");
+    let out_s = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (&["--solver", "pso", "--sigma0", "1e308"], "sigma0"),
+        (&["--sigma0", "1e308"], "sigma0"),
+        (&["--solver", "pso", "--sigma0", "0"], "sigma0"),
+        (&["--popsize", "100000"], "popsize"),
+        (&["--solver", "pso", "--popsize", "1"], "popsize"),
+        (&["--popsize", "50"], "does not fit the budget"),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec![
+            "optimise",
+            "--budget",
+            "40",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+            out_s,
+        ];
+        all.extend_from_slice(args);
+        let started = std::time::Instant::now();
+        let (code, stdout, err) = metab("walk", &all);
+        assert_eq!(code, 2, "{args:?}: {stdout}\n{err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(started.elapsed().as_secs() < 10, "{args:?} took too long");
+        assert!(!out.join("run.json").exists(), "{args:?} wrote a run");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

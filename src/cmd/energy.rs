@@ -247,13 +247,23 @@ pub fn run(args: EnergyArgs) -> anyhow::Result<ExitCode> {
     };
     let mut out = BufWriter::new(io::stdout().lock());
     let mut failed = 0usize;
-    for (i, line) in reader.lines().enumerate() {
+    // split on bytes, not `lines()`: a line that is not UTF-8 is that line's error, and
+    // the stream goes on (issue #17, item 8)
+    for (i, line) in reader.split(b'\n').enumerate() {
         let number = i + 1;
-        let line = line.with_context(|| format!("cannot read line {number}"))?;
-        if line.trim().is_empty() {
-            continue;
+        let mut bytes = line.with_context(|| format!("cannot read line {number}"))?;
+        if bytes.last() == Some(&b'\r') {
+            bytes.pop();
         }
-        match evaluate(&line, &defaults) {
+        let evaluated = match String::from_utf8(bytes) {
+            Ok(line) if line.trim().is_empty() => continue,
+            Ok(line) => evaluate(&line, &defaults),
+            Err(e) => Err(anyhow::anyhow!(
+                "the line is not UTF-8 text (invalid byte at column {})",
+                e.utf8_error().valid_up_to() + 1
+            )),
+        };
+        match evaluated {
             Ok(rates) => serde_json::to_writer(&mut out, &rates)?,
             Err(err) => {
                 failed += 1;

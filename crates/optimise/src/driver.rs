@@ -88,6 +88,12 @@ impl std::str::FromStr for Budget {
     }
 }
 
+/// The largest [`RunSpec::sigma0`]: 10 unit boxes (more only clips every sample to the
+/// box's faces).
+pub const MAX_SIGMA0: f64 = 10.0;
+/// The largest [`RunSpec::popsize`] (the walking problem's default is 18).
+pub const MAX_POPSIZE: usize = 10_000;
+
 /// Everything that defines a walking search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -173,6 +179,47 @@ impl RunSpec {
             model: ModelFiles::default(),
             command: String::new(),
         }
+    }
+
+    /// Checks the solver settings before any file is written or argmin sees them
+    /// (issue #17, item 2: `--solver pso --sigma0 1e308` panicked inside argmin):
+    /// `sigma0` in `(0, MAX_SIGMA0]`, `popsize` in `[2, MAX_POPSIZE]` and, with an
+    /// evaluation budget, at most the budget (one generation must fit in it), a time budget
+    /// finite and > 0.
+    ///
+    /// # Errors
+    /// [`OptimiseError::InvalidConfig`] naming the setting.
+    pub fn validate(&self) -> Result<(), OptimiseError> {
+        if !(self.sigma0.is_finite() && self.sigma0 > 0.0 && self.sigma0 <= MAX_SIGMA0) {
+            return Err(OptimiseError::InvalidConfig(format!(
+                "sigma0 must be > 0 and <= {MAX_SIGMA0} (unit-box units: 1 spans each \
+                 parameter's whole range), got {}",
+                self.sigma0
+            )));
+        }
+        if let Some(p) = self.popsize {
+            if !(2..=MAX_POPSIZE).contains(&p) {
+                return Err(OptimiseError::InvalidConfig(format!(
+                    "popsize must be 2 to {MAX_POPSIZE}, got {p}"
+                )));
+            }
+            if let Budget::Evaluations(n) = self.budget {
+                if p as u64 > n {
+                    return Err(OptimiseError::InvalidConfig(format!(
+                        "popsize {p} does not fit the budget of {n} evaluations (one \
+                         generation evaluates popsize steps): raise --budget or lower --popsize"
+                    )));
+                }
+            }
+        }
+        if let Budget::Seconds(s) = self.budget {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(OptimiseError::InvalidConfig(format!(
+                    "a time budget must be finite and > 0 s, got {s}"
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The starting point in the unit box: [`init`](Self::init) if given, else the EMG
@@ -389,6 +436,9 @@ pub fn run_search<S: ProgressSink + 'static>(
     inv: &Invocation,
     mut sink: S,
 ) -> Result<RunSummary, OptimiseError> {
+    if let Some(spec) = &spec {
+        spec.validate()?;
+    }
     let cp_dir = inv.out.join("checkpoint");
     let manifest_path = inv.out.join("run.json");
     let (manifest, checkpoint) = if inv.resume {
