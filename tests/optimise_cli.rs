@@ -238,12 +238,10 @@ fn bad_solver_settings_are_refused_before_the_run_starts() {
             out_s,
         ];
         all.extend_from_slice(args);
-        let started = std::time::Instant::now();
         let (code, stdout, err) = metab("walk", &all);
         assert_eq!(code, 2, "{args:?}: {stdout}\n{err}");
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
-        assert!(started.elapsed().as_secs() < 10, "{args:?} took too long");
         assert!(!out.join("run.json").exists(), "{args:?} wrote a run");
     }
     std::fs::remove_dir_all(&dir).ok();

@@ -481,6 +481,8 @@ pub fn run_search<S: ProgressSink + 'static>(
         (m, cp)
     };
     let spec = &manifest.spec;
+    // a resumed run.json may have been edited
+    spec.validate()?;
     let problem = WalkProblem::new(model, spec.settings.clone())?;
     let threads = inv.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
