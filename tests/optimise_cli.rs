@@ -246,3 +246,48 @@ fn bad_solver_settings_are_refused_before_the_run_starts() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue #17, item 10: a step-duration range that excludes the EMG start's 0.55 s failed at
+/// once with "coordinate 0 = 7.500000000000015 is outside its bounds [0, 1]"; the default
+/// start now moves into the user's ranges, and an `--init` step outside them is an error
+/// that names the setting.
+#[test]
+fn the_default_start_adapts_to_the_ranges_and_errors_name_the_setting() {
+    let dir = temp_dir("optimise-cli", "start-range");
+    std::fs::create_dir_all(&dir).unwrap();
+    let narrow = dir.join("narrow.json");
+    std::fs::write(
+        &narrow,
+        r#"{"step_duration_range_s": [0.40, 0.42], "hip_drop_range_m": [0.03, 0.05]}"#,
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let run = short_run(&out, &["--settings", narrow.to_str().unwrap()]);
+    assert_eq!(run["spec"]["settings"]["step_duration_range_s"][1], 0.42);
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    let t = best["step_duration_s"].as_f64().unwrap();
+    assert!((0.40..=0.42).contains(&t), "{t}");
+    // an explicit start outside the ranges: the error speaks of the setting
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
+    let (code, stdout, err) = metab(
+        "walk",
+        &[
+            "optimise",
+            "--budget",
+            "36",
+            "--quiet",
+            "--out",
+            dir.join("init").to_str().unwrap(),
+            "--settings",
+            narrow.to_str().unwrap(),
+            "--init",
+            example,
+        ],
+    );
+    assert_eq!(code, 2, "{stdout}\n{err}");
+    assert!(err.contains("step_duration_range_s"), "{err}");
+    assert!(err.contains("step duration 0.58 s"), "{err}");
+    assert!(!err.contains("coordinate 0"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -232,7 +232,7 @@ impl RunSpec {
         match &self.init {
             Some(p) => problem.encode(p).map_err(|e| {
                 OptimiseError::InvalidConfig(format!(
-                    "the initial step does not fit this problem's ranges: {e}"
+                    "the initial step (--init) does not fit this problem's ranges (--settings): {e}"
                 ))
             }),
             None => problem.emg_start(

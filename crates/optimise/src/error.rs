@@ -30,6 +30,10 @@ pub enum OptimiseError {
         /// Upper bound.
         upper: f64,
     },
+    /// Step parameters lie outside the problem's ranges; the message names the setting
+    /// (e.g. `step_duration_range_s`).
+    #[error("{0}")]
+    OutsideRanges(String),
     /// The covariance matrix became numerically unusable (non-finite entries).
     #[error("CMA-ES covariance matrix is not finite (generation {generation})")]
     NumericalBreakdown {

@@ -659,25 +659,84 @@ impl WalkProblem {
             }
         }
         if let Some(i) = u.iter().position(|v| !(0.0..=1.0).contains(v)) {
-            return Err(OptimiseError::OutOfBounds {
-                index: i,
-                value: u[i],
-                lower: 0.0,
-                upper: 1.0,
-            });
+            return Err(OptimiseError::OutsideRanges(
+                self.outside_ranges(i, u[i], t, drop),
+            ));
         }
         Ok(u)
     }
 
+    /// What a unit-box coordinate `i` = `value` outside `[0, 1]` means in the settings'
+    /// terms (issue #17, item 10: the error spoke of "coordinate 0 = 7.5").
+    fn outside_ranges(&self, i: usize, value: f64, step_s: f64, drop_m: f64) -> String {
+        let st = &self.settings;
+        if i == IDX_STEP {
+            let [lo, hi] = st.step_duration_range_s;
+            format!("step duration {step_s} s is outside step_duration_range_s [{lo}, {hi}]")
+        } else if i == IDX_HIP_DROP {
+            let [d0, d1] = st.hip_drop_range_m;
+            format!(
+                "hip drop {drop_m:.4} m (hip height below the one that puts the feet on the \
+                 ground) is outside hip_drop_range_m [{d0}, {d1}]"
+            )
+        } else if (IDX_QVEL..IDX_QPOS).contains(&i) {
+            let j = i - IDX_QVEL;
+            let h = st.qvel_half_range[j];
+            format!(
+                "initial velocity of coordinate {j} is outside Winter's {:.4} ± qvel_half_range[{j}] ({h})",
+                self.base_qvel[j]
+            )
+        } else if (IDX_QPOS..IDX_HIP_DROP).contains(&i) {
+            let k = i - IDX_QPOS;
+            let h = st.qpos_half_range[k];
+            format!(
+                "initial posture angle {k} (qpos[{}]) is outside Winter's {:.4} ± qpos_half_range[{k}] ({h})",
+                k + 2,
+                self.base_qpos[k + 2]
+            )
+        } else if i >= IDX_MUSCLES && i < N_PARAMS {
+            let m = (i - IDX_MUSCLES) / PER_MUSCLE;
+            let k = (i - IDX_MUSCLES) % PER_MUSCLE;
+            let what = if k < 4 {
+                format!("switch time {k} (as a fraction of the time left in the step)")
+            } else {
+                format!("amplitude {}", k - 4)
+            };
+            format!(
+                "muscle {}: {what} = {value} is outside [0, 1]",
+                muscle_name(m)
+            )
+        } else {
+            format!("parameter {i} = {value} is outside [0, 1]")
+        }
+    }
+
     /// The EMG-timed starting point: step duration `step_s`, Winter's initial velocities,
     /// `high` in each muscle's Perry window and `low` elsewhere (see [`crate::emg`]).
+    ///
+    /// The start adapts to the settings (issue #17, item 10): a `step_s` outside
+    /// `step_duration_range_s` is moved to the range's nearer end, and the hip height is set
+    /// so that its drop lies inside `hip_drop_range_m` (Winter's when it does already).
     pub fn emg_start(&self, step_s: f64, low: f64, high: f64) -> Result<Vec<f64>, OptimiseError> {
+        let [lo, hi] = self.settings.step_duration_range_s;
+        let step_s = if step_s.is_finite() {
+            step_s.clamp(lo, hi)
+        } else {
+            step_s // refused by emg_excitations
+        };
         let ex = emg_excitations(step_s, low, high)?;
+        let mut qpos = self.base_qpos;
+        let ground = self.ground_hip_height(&qpos)?;
+        let [d0, d1] = self.settings.hip_drop_range_m;
+        let drop = ground - qpos[1];
+        if !(d0..=d1).contains(&drop) {
+            qpos[1] = ground - drop.clamp(d0, d1);
+        }
         let p = StepParams {
             step_duration_s: step_s,
             stim_floor: self.settings.stim_floor,
             initial: InitialState {
-                qpos: Some(self.base_qpos),
+                qpos: Some(qpos),
                 qvel: Some(self.base_qvel),
                 speed_m_per_s: self.settings.target_speed_m_per_s,
             },
