@@ -382,8 +382,16 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         a.out.display(),
         log_name
     );
+    if summary.interrupted {
+        // scripts can tell an interrupted run from a finished one (issue #17, item 7)
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
     Ok(ExitCode::SUCCESS)
 }
+
+/// Exit code of a run stopped by SIGINT/SIGTERM (checkpoint and best-so-far saved): 130,
+/// the shell's code for SIGINT.
+pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// The model files of a new run: absolute paths and their SHA-256.
 fn model_files(

@@ -489,6 +489,15 @@ pub fn run_search<S: ProgressSink + 'static>(
         .num_threads(threads)
         .build()
         .map_err(|e| OptimiseError::InvalidConfig(format!("thread pool: {e}")))?;
+    if inv.resume {
+        // a run killed while writing leaves half a line (issue #17, item 7)
+        let dropped = repair_progress_log(&inv.out.join("progress.jsonl"))?;
+        if dropped > 0 {
+            sink.message(&format!(
+                "progress.jsonl ended in a half-written line ({dropped} bytes, from a killed run): removed"
+            ));
+        }
+    }
     let log = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -693,6 +702,33 @@ pub fn run_search<S: ProgressSink + 'static>(
     Ok(summary)
 }
 
+/// Truncates a JSON-lines file to its last whole line (one ending in `\n`); returns the
+/// number of bytes removed (0 when the file ends with a whole line, is empty or absent).
+///
+/// # Errors
+/// [`OptimiseError::Io`] if the file exists but cannot be read or truncated.
+pub fn repair_progress_log(path: &Path) -> Result<u64, OptimiseError> {
+    let io = |source| OptimiseError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(io(e)),
+    };
+    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if keep == bytes.len() {
+        return Ok(0);
+    }
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io)?;
+    file.set_len(keep as u64).map_err(io)?;
+    Ok((bytes.len() - keep) as u64)
+}
+
 /// Evaluate the best point again and correlate its angles with Winter's.
 fn finish(
     problem: &WalkProblem,
@@ -764,6 +800,25 @@ fn write_json<T: Serialize>(p: &Path, v: &T) -> Result<(), OptimiseError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn repair_progress_log_keeps_whole_lines_only() {
+        let dir = std::env::temp_dir().join(format!("metab-repair-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("progress.jsonl");
+        assert_eq!(repair_progress_log(&p).unwrap(), 0); // absent
+        std::fs::write(&p, "{\"a\":1}\n{\"a\":2}\n{\"a\"").unwrap();
+        assert_eq!(repair_progress_log(&p).unwrap(), 4);
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap(),
+            "{\"a\":1}\n{\"a\":2}\n"
+        );
+        assert_eq!(repair_progress_log(&p).unwrap(), 0);
+        std::fs::write(&p, "{\"a").unwrap();
+        assert_eq!(repair_progress_log(&p).unwrap(), 3);
+        assert_eq!(std::fs::read(&p).unwrap(), b"");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn run_json_without_model_files_parses_as_the_shipped_model() {
