@@ -99,3 +99,78 @@ fn an_interrupted_optimise_exits_130() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+/// Item 6: a second optimiser into a folder in use is refused at once, with --resume too
+/// (where run.json exists, so only the lock can refuse it).
+#[test]
+fn a_second_optimiser_into_a_folder_in_use_is_refused() {
+    let dir = temp_dir("failure", "lock");
+    let out = dir.join("run");
+    let mut first = optimise(&out, &["--budget", "2000"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_generations(&mut first, &out, 1);
+    for extra in [&["--resume"][..], &["--budget", "36"][..]] {
+        let second = optimise(&out, extra).output().unwrap();
+        let err = String::from_utf8_lossy(&second.stderr);
+        assert_eq!(second.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains("in use by another optimiser"), "{err}");
+        assert!(err.contains(&format!("pid {}", first.id())), "{err}");
+    }
+    kill(&first, "-INT");
+    let res = first.wait_with_output().unwrap();
+    assert_eq!(res.status.code(), Some(130));
+    // the lock went with its process: the run resumes
+    let resumed = optimise(&out, &["--resume"]).output().unwrap();
+    assert_eq!(
+        resumed.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Item 6: two optimisers started at the same instant into one folder: one runs, the other
+/// is refused, and the folder holds one consistent run (5 tries).
+#[test]
+fn of_two_optimisers_started_together_one_is_refused() {
+    for _ in 0..5 {
+        let dir = temp_dir("failure", "race");
+        let out = dir.join("run");
+        let spawn = |seed: &str| {
+            optimise(&out, &["--budget", "36", "--seed", seed])
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (a, b) = (spawn("1"), spawn("2"));
+        let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+        let mut codes = [a.status.code(), b.status.code()];
+        codes.sort();
+        let errs = format!(
+            "{}\n{}",
+            String::from_utf8_lossy(&a.stderr),
+            String::from_utf8_lossy(&b.stderr)
+        );
+        assert_eq!(codes, [Some(0), Some(2)], "{errs}");
+        assert!(
+            errs.contains("in use by another optimiser") || errs.contains("already holds a run"),
+            "{errs}"
+        );
+        let run: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        let best = std::fs::read_to_string(out.join("best.json")).unwrap();
+        assert!(best.contains(run["run_id"].as_str().unwrap()), "{best}");
+        for line in std::fs::read_to_string(out.join("progress.jsonl"))
+            .unwrap()
+            .lines()
+        {
+            serde_json::from_str::<serde_json::Value>(line).unwrap();
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -15,8 +15,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use metab_gait::{ContactKind, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use metab_optimise::driver::{
-    run_search, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink, RunSpec,
-    SolverKind,
+    run_search_locked, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink,
+    RunLock, RunSpec, SolverKind,
 };
 use metab_optimise::{WalkProblem, WalkSettings};
 
@@ -270,6 +270,9 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         resume: a.resume,
         threads: a.threads,
     };
+    // One optimiser per directory (issue #17, item 6): the lock comes before anything is
+    // written there, the run log included.
+    let lock = RunLock::acquire(&a.out)?;
     // run_search refuses a directory that already holds a run; check before starting the
     // log there, for a clear message and no stray log file.
     if !a.resume && a.out.join("run.json").exists() {
@@ -293,7 +296,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         bar: bar.clone(),
         plain,
     });
-    let result = run_search(model.clone(), spec, &inv, sink);
+    let result = run_search_locked(model.clone(), spec, &inv, sink, &lock);
     let written = log.finish();
     let summary = result.with_context(|| format!("walking optimisation in {}", a.out.display()))?;
     written

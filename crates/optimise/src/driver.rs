@@ -428,13 +428,84 @@ pub struct Invocation {
     pub threads: Option<usize>,
 }
 
+/// An exclusive lock on an output directory (its `lock` file, `flock`ed through
+/// [`std::fs::File::try_lock`]), held while a search writes there: a second optimiser into
+/// the same `--out` is refused at once (issue #17, item 6: two at the same instant both
+/// ran and interleaved their files). The operating system releases it when the process
+/// ends, however it ends (kill -9 included), so a stale lock cannot block a resume.
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+impl RunLock {
+    /// The lock file's name inside the output directory.
+    pub const FILE: &'static str = "lock";
+
+    /// Creates `out` if needed and takes its lock.
+    ///
+    /// # Errors
+    /// [`OptimiseError::Locked`] if another process holds it (naming its pid when known);
+    /// [`OptimiseError::Io`] if the directory or lock file cannot be created.
+    pub fn acquire(out: &Path) -> Result<RunLock, OptimiseError> {
+        let path = out.join(Self::FILE);
+        let io = |source| OptimiseError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        std::fs::create_dir_all(out).map_err(|source| OptimiseError::Io {
+            path: out.display().to_string(),
+            source,
+        })?;
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(io)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let holder = std::fs::read_to_string(&path)
+                    .ok()
+                    .and_then(|t| t.trim().parse::<u32>().ok())
+                    .map_or_else(String::new, |pid| format!(" (pid {pid})"));
+                return Err(OptimiseError::Locked {
+                    dir: out.display().to_string(),
+                    holder,
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
+        }
+        // the holder's pid, for the message of the one refused
+        file.set_len(0).map_err(io)?;
+        writeln!(file, "{}", std::process::id()).map_err(io)?;
+        Ok(RunLock { _file: file })
+    }
+}
+
 /// Run (or resume) a walking search. On Ctrl-C the run stops after the current
 /// generation, keeps its checkpoint and writes its best so far; `interrupted` is then set.
+/// Takes the output directory's [`RunLock`] for the run; a caller that writes there
+/// itself before the run takes the lock first and calls [`run_search_locked`].
 pub fn run_search<S: ProgressSink + 'static>(
     model: Arc<GaitModel>,
     spec: Option<RunSpec>,
     inv: &Invocation,
+    sink: S,
+) -> Result<RunSummary, OptimiseError> {
+    let lock = RunLock::acquire(&inv.out)?;
+    run_search_locked(model, spec, inv, sink, &lock)
+}
+
+/// [`run_search`] with the output directory's lock already held by the caller.
+pub fn run_search_locked<S: ProgressSink + 'static>(
+    model: Arc<GaitModel>,
+    spec: Option<RunSpec>,
+    inv: &Invocation,
     mut sink: S,
+    _lock: &RunLock,
 ) -> Result<RunSummary, OptimiseError> {
     if let Some(spec) = &spec {
         spec.validate()?;

@@ -46,6 +46,16 @@ pub enum OptimiseError {
     /// The walking problem could not be set up.
     #[error("walking problem: {0}")]
     Problem(String),
+    /// Another process holds the output directory's lock.
+    #[error(
+        "{dir} is in use by another optimiser{holder}: wait for it to finish, or choose another --out"
+    )]
+    Locked {
+        /// The output directory.
+        dir: String,
+        /// " (pid N)" when known, else empty.
+        holder: String,
+    },
     /// File input/output.
     #[error("{path}: {source}")]
     Io {
