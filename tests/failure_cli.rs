@@ -174,3 +174,82 @@ fn of_two_optimisers_started_together_one_is_refused() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+/// An interrupted 2000-evaluation run in `out` (seed `seed`), ready to resume.
+fn interrupted_run(out: &Path, seed: &str) {
+    let mut child = optimise(out, &["--budget", "2000", "--seed", seed])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_generations(&mut child, out, 2);
+    kill(&child, "-INT");
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+}
+
+fn checkpoint_of(out: &Path) -> std::path::PathBuf {
+    let dir = out.join("checkpoint");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "arg"))
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    files.pop().unwrap()
+}
+
+fn resume_refused(out: &Path, needle: &str, what: &str) {
+    let res = optimise(out, &["--resume"]).output().unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{what}: resumed\n{err}");
+    assert!(err.contains(needle), "{what}: {err}");
+}
+
+/// Item 5: a checkpoint is bound to its run: a flipped byte, a zeroed block, another run's
+/// checkpoint renamed into place, or an edited seed/budget in run.json are refused on
+/// --resume with a message (they resumed silently to a different result).
+#[test]
+fn a_damaged_foreign_or_rebound_checkpoint_is_refused() {
+    let dir = temp_dir("failure", "seal");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    interrupted_run(&a, "1");
+    interrupted_run(&b, "2");
+    let cp = checkpoint_of(&a);
+    let good = std::fs::read(&cp).unwrap();
+    let n = good.len();
+    assert!(n > 8192, "{n}");
+    // one byte flipped, in the header and in the body
+    for at in [10, n / 3, n - 1] {
+        let mut bad = good.clone();
+        bad[at] ^= 0x01;
+        std::fs::write(&cp, &bad).unwrap();
+        resume_refused(&a, "checkpoint", &format!("byte {at} flipped"));
+    }
+    // 4 KB zeroed
+    let mut bad = good.clone();
+    bad[n / 2..n / 2 + 4096].fill(0);
+    std::fs::write(&cp, &bad).unwrap();
+    resume_refused(&a, "damaged", "4 KB zeroed");
+    // another run's checkpoint under this run's name
+    std::fs::write(&cp, std::fs::read(checkpoint_of(&b)).unwrap()).unwrap();
+    resume_refused(&a, "another run", "foreign checkpoint");
+    std::fs::write(&cp, &good).unwrap();
+    // run.json edited: seed, then budget
+    let manifest = a.join("run.json");
+    let original = std::fs::read_to_string(&manifest).unwrap();
+    for (from, to) in [("\"seed\": 1", "\"seed\": 7"), ("2000", "20000")] {
+        assert!(original.contains(from), "{original}");
+        std::fs::write(&manifest, original.replacen(from, to, 1)).unwrap();
+        resume_refused(&a, "run.json", &format!("run.json {to}"));
+    }
+    // untouched, it resumes
+    std::fs::write(&manifest, &original).unwrap();
+    let res = optimise(&a, &["--resume"]).output().unwrap();
+    assert_eq!(
+        res.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

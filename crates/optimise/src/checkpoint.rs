@@ -5,21 +5,38 @@
 //! directory (`<dir>/<run-id>.arg`), a fresh run refuses a directory that already holds a
 //! checkpoint, and resuming without one is an error.
 //!
-//! Saving goes through argmin's [`FileCheckpoint`] (bincode) into `<run-id>.partial.arg`
-//! and is then renamed over `<run-id>.arg`, so a crash mid-write never leaves a truncated
-//! checkpoint behind.
+//! Saving writes `<run-id>.partial.arg` and renames it over `<run-id>.arg`, so a crash
+//! mid-write never leaves a truncated checkpoint behind.
+//!
+//! The file is sealed to its run (issue #17, item 5): a short text header
+//! (`metab-checkpoint v1`, the run id, the SHA-256 of the run's settings when the
+//! checkpoint is [bound](RunCheckpoint::bound_to) to them, the SHA-256 of the body) and
+//! then the body, argmin's bincode of `(solver, state)`. Loading refuses a file whose
+//! header is missing or names another run, whose settings hash differs from the run's
+//! (an edited `run.json`), or whose body does not match its checksum.
 
 use std::path::{Path, PathBuf};
 
 use argmin::core::checkpointing::{Checkpoint, CheckpointingFrequency};
 use argmin::core::Error;
-use argmin_checkpointing_file::FileCheckpoint;
 use serde::{de::DeserializeOwned, Serialize};
+use sha2::{Digest, Sha256};
 
 use crate::error::OptimiseError;
 
 const EXT: &str = "arg";
 const PARTIAL: &str = ".partial";
+const MAGIC: &str = "metab-checkpoint v1";
+/// Longest header read before the body.
+const MAX_HEADER: usize = 1024;
+
+/// SHA-256 of `bytes`, 64 lower-case hex digits.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
 
 /// A run's checkpoint file `<dir>/<run_id>.arg`.
 #[derive(Clone, Debug)]
@@ -27,6 +44,8 @@ pub struct RunCheckpoint {
     dir: PathBuf,
     run_id: String,
     frequency: CheckpointingFrequency,
+    /// SHA-256 of the run's settings, sealed into (and checked against) the file.
+    settings_sha256: Option<String>,
 }
 
 impl RunCheckpoint {
@@ -50,6 +69,7 @@ impl RunCheckpoint {
             dir: dir.to_path_buf(),
             run_id: run_id.to_string(),
             frequency,
+            settings_sha256: None,
         })
     }
 
@@ -73,6 +93,7 @@ impl RunCheckpoint {
                     dir: dir.to_path_buf(),
                     run_id,
                     frequency,
+                    settings_sha256: None,
                 })
             }
             many => Err(OptimiseError::Checkpoint(format!(
@@ -98,12 +119,77 @@ impl RunCheckpoint {
         self.path().is_file()
     }
 
-    fn file(&self, stem: &str) -> Result<FileCheckpoint, Error> {
-        let dir = self
-            .dir
-            .to_str()
-            .ok_or_else(|| OptimiseError::Checkpoint("directory name is not UTF-8".into()))?;
-        Ok(FileCheckpoint::new(dir, stem, self.frequency))
+    /// Binds the checkpoint to the run's settings (the SHA-256 of how the run defines
+    /// them, e.g. its `run.json` spec): saved into the file, and a file saved with other
+    /// settings is refused on load.
+    #[must_use]
+    pub fn bound_to(mut self, settings_sha256: String) -> Self {
+        self.settings_sha256 = Some(settings_sha256);
+        self
+    }
+
+    /// The sealed file's bytes: header, then `body`.
+    fn seal(&self, body: &[u8]) -> Vec<u8> {
+        let mut out = format!(
+            "{MAGIC}\nrun {}\nsettings {}\nsha256 {}\n\n",
+            self.run_id,
+            self.settings_sha256.as_deref().unwrap_or("-"),
+            sha256_hex(body)
+        )
+        .into_bytes();
+        out.extend_from_slice(body);
+        out
+    }
+
+    /// The body of a sealed file, checked against its header and this run.
+    fn unseal<'a>(&self, bytes: &'a [u8]) -> Result<&'a [u8], String> {
+        let not_ours = || {
+            "is not a metab checkpoint (damaged, or written by a version before checkpoints \
+             were sealed: such a run cannot be resumed; start it again)"
+                .to_string()
+        };
+        let end = bytes[..bytes.len().min(MAX_HEADER)]
+            .windows(2)
+            .position(|w| w == b"\n\n")
+            .ok_or_else(not_ours)?;
+        let header = std::str::from_utf8(&bytes[..end]).map_err(|_| not_ours())?;
+        let body = &bytes[end + 2..];
+        let mut lines = header.lines();
+        if lines.next() != Some(MAGIC) {
+            return Err(not_ours());
+        }
+        let mut field = |name: &str| {
+            lines
+                .next()
+                .and_then(|l| l.strip_prefix(name))
+                .and_then(|l| l.strip_prefix(' '))
+                .ok_or_else(not_ours)
+        };
+        let (run, settings, sum) = (field("run")?, field("settings")?, field("sha256")?);
+        if run != self.run_id {
+            return Err(format!(
+                "belongs to another run ({run}), not to run {}: a checkpoint cannot be moved \
+                 between runs",
+                self.run_id
+            ));
+        }
+        if let Some(mine) = &self.settings_sha256 {
+            if settings != mine {
+                return Err(format!(
+                    "was written with other settings than the run's run.json now holds \
+                     (settings SHA-256 {settings} then, {mine} now): run.json was edited; \
+                     restore it or start a new run"
+                ));
+            }
+        }
+        if sha256_hex(body) != sum {
+            return Err(
+                "is damaged: its contents do not match its checksum; the run cannot be \
+                 resumed from it"
+                    .to_string(),
+            );
+        }
+        Ok(body)
     }
 
     /// Load the saved (solver, state), with the state's termination status cleared so the
@@ -141,15 +227,31 @@ where
     I: Serialize + DeserializeOwned,
 {
     fn save(&self, solver: &S, state: &I) -> Result<(), Error> {
-        let partial = format!("{}{PARTIAL}", self.run_id);
-        Checkpoint::<S, I>::save(&self.file(&partial)?, solver, state)?;
-        let from = self.dir.join(format!("{partial}.{EXT}"));
-        std::fs::rename(&from, self.path())?;
+        let body = bincode::serialize(&(solver, state))?;
+        std::fs::create_dir_all(&self.dir)?;
+        let partial = self.dir.join(format!("{}{PARTIAL}.{EXT}", self.run_id));
+        std::fs::write(&partial, self.seal(&body))?;
+        std::fs::rename(&partial, self.path())?;
         Ok(())
     }
 
     fn load(&self) -> Result<Option<(S, I)>, Error> {
-        Checkpoint::<S, I>::load(&self.file(&self.run_id)?)
+        let path = self.path();
+        let bytes = match std::fs::read(&path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e.into()),
+        };
+        let body = self
+            .unseal(&bytes)
+            .map_err(|m| OptimiseError::Checkpoint(format!("checkpoint {} {m}", path.display())))?;
+        let loaded = bincode::deserialize(body).map_err(|e| {
+            OptimiseError::Checkpoint(format!(
+                "checkpoint {} does not hold this solver's state: {e}",
+                path.display()
+            ))
+        })?;
+        Ok(Some(loaded))
     }
 
     fn frequency(&self) -> CheckpointingFrequency {

@@ -4,7 +4,9 @@
 //! Files in the output directory:
 //! * `run.json` — the run manifest (run id, settings, solver, budget, seed, model files,
 //!   command);
-//! * `checkpoint/<run-id>.arg` — argmin file checkpoint, saved every generation;
+//! * `checkpoint/<run-id>.arg` — the checkpoint (argmin solver and state, sealed to the run:
+//!   run id, settings hash, checksum), saved every generation;
+//! * `lock` — held (flock) while an optimiser writes here;
 //! * `progress.jsonl` — one JSON line per generation;
 //! * `best.json` — the best step parameters (a file `metab walk simulate` accepts);
 //! * `summary.json` — the numbers of the best step and of the run.
@@ -523,7 +525,8 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
                 )));
             }
         }
-        let cp = RunCheckpoint::resume(&cp_dir, CheckpointingFrequency::Always)?;
+        let cp = RunCheckpoint::resume(&cp_dir, CheckpointingFrequency::Always)?
+            .bound_to(settings_sha256(&m.spec)?);
         if cp.run_id() != m.run_id {
             return Err(OptimiseError::Checkpoint(format!(
                 "checkpoint {} does not belong to run {}",
@@ -535,7 +538,8 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
     } else {
         let spec = spec.ok_or_else(|| OptimiseError::InvalidConfig("no run given".into()))?;
         let run_id = new_run_id(&spec);
-        let cp = RunCheckpoint::fresh(&cp_dir, &run_id, CheckpointingFrequency::Always)?;
+        let cp = RunCheckpoint::fresh(&cp_dir, &run_id, CheckpointingFrequency::Always)?
+            .bound_to(settings_sha256(&spec)?);
         if manifest_path.exists() {
             return Err(OptimiseError::Checkpoint(format!(
                 "{} already holds a run ({}); resume it with --resume or choose another --out",
@@ -838,6 +842,13 @@ fn new_run_id(spec: &RunSpec) -> String {
         SolverKind::Pso => "pso",
     };
     format!("{solver}-s{}-{secs}-{}", spec.seed, std::process::id())
+}
+
+/// SHA-256 of a run's definition (its JSON), sealed into its checkpoint.
+fn settings_sha256(spec: &RunSpec) -> Result<String, OptimiseError> {
+    let json = serde_json::to_string(spec)
+        .map_err(|e| OptimiseError::Run(format!("serialising the run's settings: {e}")))?;
+    Ok(crate::checkpoint::sha256_hex(json.as_bytes()))
 }
 
 /// 1-minute load average from /proc/loadavg (Linux), if readable.
