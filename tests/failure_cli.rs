@@ -253,3 +253,43 @@ fn a_damaged_foreign_or_rebound_checkpoint_is_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Item 4: initial joint velocity 1000 rad/s or initial speed 50 m/s gave a negative
+/// metabolic rate (−21 to −3966 W/kg) with exit 0; a diverged run is a clear verdict.
+#[test]
+fn a_diverged_walk_is_a_verdict_not_a_negative_rate() {
+    let dir = temp_dir("failure", "diverged");
+    std::fs::create_dir_all(&dir).unwrap();
+    let example: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/walk-example.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let mut fast = example.clone();
+    fast["initial"]["speed_m_per_s"] = 50.0.into();
+    let mut spin = example.clone();
+    spin["initial"]["qvel"] = serde_json::json!([1.2, 0, 0, 1000, 0, 0, 0, 0, 0]);
+    for (name, params) in [("fast", fast), ("spin", spin)] {
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, params.to_string()).unwrap();
+        for json in [false, true] {
+            let mut args = vec![
+                "simulate",
+                "--no-log",
+                "--excitations",
+                path.to_str().unwrap(),
+            ];
+            if json {
+                args.push("--json");
+            }
+            let (code, out, err) = metab("walk", &args);
+            assert_ne!(code, 0, "{name}: {out}");
+            assert!(err.contains("not physical"), "{name}: {err}");
+            assert!(!out.contains("metabolic"), "{name}: {out}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

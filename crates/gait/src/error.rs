@@ -49,6 +49,9 @@ pub enum GaitError {
         #[source]
         source: serde_json::Error,
     },
+    /// The run is not physical (diverged): e.g. a negative whole-body metabolic energy.
+    #[error("the run is not physical (the simulation diverged): {0}")]
+    NonPhysical(String),
     /// The physics engine reported an error.
     #[error("physics engine: {0}")]
     Physics(String),

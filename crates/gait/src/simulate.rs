@@ -306,6 +306,39 @@ impl FootTracker {
     }
 }
 
+/// A run's verdict before its numbers are reported (issue #17, item 4): metabolic energy
+/// is heat plus work and cannot be negative over a movement, and every number must be
+/// finite; a run that breaks this diverged (initial velocities far outside walking, a
+/// timestep too long for them).
+fn check_physical(
+    energy_j: f64,
+    distance_m: f64,
+    duration_s: f64,
+    last: &GaitState,
+    init: &GaitState,
+) -> Result<(), GaitError> {
+    let finite = energy_j.is_finite()
+        && distance_m.is_finite()
+        && duration_s.is_finite()
+        && last.qpos.iter().chain(&last.qvel).all(|v| v.is_finite());
+    if finite && energy_j >= 0.0 {
+        return Ok(());
+    }
+    let fastest = init.qvel[2..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    Err(GaitError::NonPhysical(format!(
+        "whole-body metabolic energy {energy_j:.4e} J over {duration_s:.3} s{}; no metabolic \
+         rate is reported. Check the initial state: root velocity [{:.3}, {:.3}] m/s, \
+         fastest joint {fastest:.3} rad/s",
+        if finite {
+            " is negative"
+        } else {
+            ", or the state, is not finite"
+        },
+        init.qvel[0],
+        init.qvel[1],
+    )))
+}
+
 /// Simulates `params` on `model`: initial state (Winter at right heel strike unless given),
 /// the block excitations, for one step or `opts.duration_s`.
 ///
@@ -419,6 +452,7 @@ pub fn simulate<P: PhysicsModel>(
     let distance = com1[0] - com0[0];
     let body_mass = model.body_mass_kg();
     let energy = ledger.whole_body_j();
+    check_physical(energy, distance, duration_s, &sim.state(), &init)?;
     let muscles = (0..N_MUSCLES)
         .map(|i| {
             let m = model.muscle_mass_kg(i);
