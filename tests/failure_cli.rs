@@ -293,3 +293,52 @@ fn a_diverged_walk_is_a_verdict_not_a_negative_rate() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Item 3: SIGTERM inside a long generation stops it (argmin looked only between
+/// generations: ~90 s with 100,000 particles). 600-particle generations, budget 1800: a
+/// SIGTERM once the first generation is logged stops the next part-way (without the fix the run ends its
+/// budget and exits 0), and --resume then ends where the uninterrupted run ends.
+#[test]
+fn sigterm_stops_a_generation_part_way_and_the_run_resumes_exactly() {
+    for solver in ["cmaes", "pso"] {
+        let dir = temp_dir("failure", "sigterm");
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        let args = ["--budget", "1800", "--popsize", "600", "--solver", solver];
+        let mut child = optimise(&a, &args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        wait_for_generations(&mut child, &a, 1);
+        kill(&child, "-TERM");
+        let res = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(130), "{solver}: {err}");
+        let s = summary(&a);
+        assert_eq!(s["interrupted"], true, "{s}");
+        // the generation under way when the signal came was dropped, not finished: the
+        // run stopped at the one logged before it (the signal follows that line by one
+        // poll, a generation takes seconds)
+        let logged = std::fs::read_to_string(a.join("progress.jsonl")).unwrap();
+        assert_eq!(logged.lines().count(), 1, "{solver}: {logged}");
+        let last: serde_json::Value = serde_json::from_str(logged.lines().next().unwrap()).unwrap();
+        assert_eq!(s["evaluations"], last["evaluations"], "{solver}: {s}");
+        let resumed = optimise(&a, &["--resume"]).output().unwrap();
+        assert_eq!(
+            resumed.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        let straight = optimise(&b, &args).output().unwrap();
+        assert_eq!(straight.status.code(), Some(0));
+        let (ra, rb) = (summary(&a), summary(&b));
+        assert_eq!(ra["best_cost"], rb["best_cost"], "{solver}");
+        assert_eq!(ra["evaluations"], rb["evaluations"], "{solver}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -298,6 +298,10 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     });
     let result = run_search_locked(model.clone(), spec, &inv, sink, &lock);
     let written = log.finish();
+    if let Err(e @ metab_optimise::OptimiseError::Interrupted(_)) = &result {
+        eprintln!("metab: {e}");
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
     let summary = result.with_context(|| format!("walking optimisation in {}", a.out.display()))?;
     written
         .with_context(|| format!("finishing the run log {}", a.out.join(&log_name).display()))?;

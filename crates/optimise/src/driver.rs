@@ -558,6 +558,8 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
     let spec = &manifest.spec;
     // a resumed run.json may have been edited
     spec.validate()?;
+    crate::interrupt::install();
+    crate::interrupt::reset();
     let problem = WalkProblem::new(model, spec.settings.clone())?;
     let threads = inv.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -605,149 +607,260 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
     };
     let run_err = |e: Error| OptimiseError::Run(format!("{e:#}"));
 
-    let (best_x, best_cost, evaluations, generations, wall_s, reason, interrupted) =
-        match spec.solver {
-            SolverKind::Cmaes => {
-                let (solver, state): (CmaEs, CmaesState) = if inv.resume {
-                    checkpoint.load_for_resume()?
-                } else {
-                    let cfg = CmaesConfig {
-                        sigma0: spec.sigma0,
-                        popsize: spec.popsize,
-                        seed: spec.seed,
-                        bounds: Some(BoxTransform::unit(problem.dim())),
-                        max_evals: match spec.budget {
-                            Budget::Evaluations(n) => Some(n),
-                            Budget::Seconds(_) => None,
-                        },
-                        wall_budget_s: match spec.budget {
-                            Budget::Seconds(s) => Some(s),
-                            Budget::Evaluations(_) => None,
-                        },
-                        // Rugged landscape: stop on ~300 generations without median progress
-                        // rather than pycma's n-scaled default (≈ 8000 generations at n = 122).
-                        tol_stagnation: Some(300),
-                        diagonal_generations: spec.diagonal_generations,
-                        restarts: spec.restarts,
-                        ..CmaesConfig::default()
-                    };
-                    (CmaEs::new(x0, cfg)?, CmaesState::new())
+    let (best_x, best_cost, evaluations, generations, wall_s, reason, interrupted) = match spec
+        .solver
+    {
+        SolverKind::Cmaes => {
+            let (solver, state): (CmaEs, CmaesState) = if inv.resume {
+                checkpoint.load_for_resume()?
+            } else {
+                let cfg = CmaesConfig {
+                    sigma0: spec.sigma0,
+                    popsize: spec.popsize,
+                    seed: spec.seed,
+                    bounds: Some(BoxTransform::unit(problem.dim())),
+                    max_evals: match spec.budget {
+                        Budget::Evaluations(n) => Some(n),
+                        Budget::Seconds(_) => None,
+                    },
+                    wall_budget_s: match spec.budget {
+                        Budget::Seconds(s) => Some(s),
+                        Budget::Evaluations(_) => None,
+                    },
+                    // Rugged landscape: stop on ~300 generations without median progress
+                    // rather than pycma's n-scaled default (≈ 8000 generations at n = 122).
+                    tol_stagnation: Some(300),
+                    diagonal_generations: spec.diagonal_generations,
+                    restarts: spec.restarts,
+                    ..CmaesConfig::default()
                 };
-                let mut observer = observer;
-                observer.restarts_seen = u64::from(solver.restarts_done());
-                let cp = checkpoint.clone();
-                let res = pool
-                    .install(|| {
-                        Executor::new(problem.clone(), solver)
-                            .configure(|_| state)
-                            .checkpointing(cp)
-                            .add_observer(observer, ObserverMode::Always)
-                            .run()
-                    })
-                    .map_err(run_err)?;
-                let interrupted = matches!(
-                    res.state.get_termination_reason(),
-                    Some(TerminationReason::Interrupt)
-                );
-                if interrupted {
-                    // Saved as not terminated: argmin's executor reloads this file on resume and
-                    // would stop at once on a terminated state.
-                    let mut st = res.state.clone();
-                    st.clear_termination();
-                    Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
+                (CmaEs::new(x0, cfg)?, CmaesState::new())
+            };
+            let mut observer = observer;
+            observer.restarts_seen = u64::from(solver.restarts_done());
+            let cp = checkpoint.clone();
+            let res = pool.install(|| {
+                Executor::new(problem.clone(), solver)
+                    .configure(|_| state)
+                    .checkpointing(cp)
+                    .add_observer(observer, ObserverMode::Always)
+                    .run()
+            });
+            let res = match res {
+                Ok(res) => res,
+                Err(_) if crate::interrupt::requested() => {
+                    // stopped inside a generation: the last one's checkpoint stands
+                    let (solver, state): (CmaEs, CmaesState) =
+                        saved_at_interrupt(&checkpoint, &inv.out)?;
+                    return finish_run(
+                        &problem,
+                        &manifest,
+                        inv,
+                        Ended {
+                            best_x: state.get_best_param().cloned(),
+                            best_cost: state.get_best_cost(),
+                            evaluations: solver.evaluations(),
+                            generations: solver.generation(),
+                            wall_s: solver.elapsed_s(),
+                            reason: crate::interrupt::MESSAGE.into(),
+                            interrupted: true,
+                        },
+                        threads,
+                        load0,
+                    );
                 }
-                let reason = match res.solver.stop_reason() {
-                    Some(s) if !interrupted => s.describe().to_string(),
-                    _ => res
-                        .state
-                        .get_termination_reason()
-                        .map_or("unknown".into(), |r| r.text().to_string()),
-                };
-                let (bx, bc) = (
-                    res.state.get_best_param().cloned(),
-                    res.state.get_best_cost(),
-                );
-                (
-                    bx,
-                    bc,
-                    res.solver.evaluations(),
-                    res.solver.generation(),
-                    res.solver.elapsed_s(),
-                    reason,
-                    interrupted,
-                )
+                Err(e) => return Err(run_err(e)),
+            };
+            let interrupted = matches!(
+                res.state.get_termination_reason(),
+                Some(TerminationReason::Interrupt)
+            );
+            if interrupted {
+                // Saved as not terminated: argmin's executor reloads this file on resume and
+                // would stop at once on a terminated state.
+                let mut st = res.state.clone();
+                st.clear_termination();
+                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
             }
-            SolverKind::Pso => {
-                let particles = spec
-                    .popsize
-                    .unwrap_or(crate::cmaes::default_popsize(problem.dim()));
-                let (solver, state): (Pso, PsoState) = if inv.resume {
-                    checkpoint.load_for_resume()?
-                } else {
-                    let bounds = BoxTransform::unit(problem.dim());
-                    let (solver, swarm) = pool.install(|| {
-                        seeded_swarm(&problem, &bounds, &x0, spec.sigma0, particles, spec.seed)
-                    })?;
-                    let max_iters = match spec.budget {
-                        Budget::Evaluations(n) => {
-                            (n.saturating_sub(particles as u64)) / particles as u64
-                        }
-                        Budget::Seconds(_) => u64::MAX,
-                    };
-                    (
-                        solver,
-                        PsoState::new().population(swarm).max_iters(max_iters),
-                    )
-                };
-                let mut observer = observer;
-                observer.evals_base = particles as u64;
-                observer.popsize = particles as u64;
-                let cp = checkpoint.clone();
-                let timeout = match spec.budget {
-                    Budget::Seconds(s) => Some(std::time::Duration::from_secs_f64(s)),
-                    Budget::Evaluations(_) => None,
-                };
-                let res = pool
-                    .install(|| {
-                        let exec = Executor::new(problem.clone(), solver)
-                            .configure(|_| state)
-                            .checkpointing(cp)
-                            .add_observer(observer, ObserverMode::Always);
-                        match timeout {
-                            Some(t) => exec.timeout(t).run(),
-                            None => exec.run(),
-                        }
-                    })
-                    .map_err(run_err)?;
-                let interrupted = matches!(
-                    res.state.get_termination_reason(),
-                    Some(TerminationReason::Interrupt)
-                );
-                if interrupted {
-                    // Saved as not terminated: argmin's executor reloads this file on resume and
-                    // would stop at once on a terminated state.
-                    let mut st = res.state.clone();
-                    st.clear_termination();
-                    Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
-                }
-                let reason = res
+            let reason = match res.solver.stop_reason() {
+                Some(s) if !interrupted => s.describe().to_string(),
+                _ => res
                     .state
                     .get_termination_reason()
-                    .map_or("unknown".into(), |r| r.text().to_string());
-                let iters = res.state.get_iter();
+                    .map_or("unknown".into(), |r| r.text().to_string()),
+            };
+            let (bx, bc) = (
+                res.state.get_best_param().cloned(),
+                res.state.get_best_cost(),
+            );
+            (
+                bx,
+                bc,
+                res.solver.evaluations(),
+                res.solver.generation(),
+                res.solver.elapsed_s(),
+                reason,
+                interrupted,
+            )
+        }
+        SolverKind::Pso => {
+            let particles = spec
+                .popsize
+                .unwrap_or(crate::cmaes::default_popsize(problem.dim()));
+            let (solver, state): (Pso, PsoState) = if inv.resume {
+                checkpoint.load_for_resume()?
+            } else {
+                let bounds = BoxTransform::unit(problem.dim());
+                let (solver, swarm) = pool.install(|| {
+                    seeded_swarm(&problem, &bounds, &x0, spec.sigma0, particles, spec.seed)
+                })?;
+                let max_iters = match spec.budget {
+                    Budget::Evaluations(n) => {
+                        (n.saturating_sub(particles as u64)) / particles as u64
+                    }
+                    Budget::Seconds(_) => u64::MAX,
+                };
                 (
-                    res.state.get_best_param().map(|p| p.position.clone()),
-                    res.state.get_best_cost(),
-                    particles as u64 * (1 + iters),
-                    iters,
-                    start.elapsed().as_secs_f64(),
-                    reason,
-                    interrupted,
+                    solver,
+                    PsoState::new().population(swarm).max_iters(max_iters),
                 )
+            };
+            let mut observer = observer;
+            observer.evals_base = particles as u64;
+            observer.popsize = particles as u64;
+            let cp = checkpoint.clone();
+            let timeout = match spec.budget {
+                Budget::Seconds(s) => Some(std::time::Duration::from_secs_f64(s)),
+                Budget::Evaluations(_) => None,
+            };
+            let res = pool.install(|| {
+                let exec = Executor::new(problem.clone(), solver)
+                    .configure(|_| state)
+                    .checkpointing(cp)
+                    .add_observer(observer, ObserverMode::Always);
+                match timeout {
+                    Some(t) => exec.timeout(t).run(),
+                    None => exec.run(),
+                }
+            });
+            let res = match res {
+                Ok(res) => res,
+                Err(_) if crate::interrupt::requested() => {
+                    let (_, state): (Pso, PsoState) = saved_at_interrupt(&checkpoint, &inv.out)?;
+                    let iters = state.get_iter();
+                    return finish_run(
+                        &problem,
+                        &manifest,
+                        inv,
+                        Ended {
+                            best_x: state.get_best_param().map(|p| p.position.clone()),
+                            best_cost: state.get_best_cost(),
+                            evaluations: particles as u64 * (1 + iters),
+                            generations: iters,
+                            wall_s: start.elapsed().as_secs_f64(),
+                            reason: crate::interrupt::MESSAGE.into(),
+                            interrupted: true,
+                        },
+                        threads,
+                        load0,
+                    );
+                }
+                Err(e) => return Err(run_err(e)),
+            };
+            let interrupted = matches!(
+                res.state.get_termination_reason(),
+                Some(TerminationReason::Interrupt)
+            );
+            if interrupted {
+                // Saved as not terminated: argmin's executor reloads this file on resume and
+                // would stop at once on a terminated state.
+                let mut st = res.state.clone();
+                st.clear_termination();
+                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
             }
-        };
+            let reason = res
+                .state
+                .get_termination_reason()
+                .map_or("unknown".into(), |r| r.text().to_string());
+            let iters = res.state.get_iter();
+            (
+                res.state.get_best_param().map(|p| p.position.clone()),
+                res.state.get_best_cost(),
+                particles as u64 * (1 + iters),
+                iters,
+                start.elapsed().as_secs_f64(),
+                reason,
+                interrupted,
+            )
+        }
+    };
+    finish_run(
+        &problem,
+        &manifest,
+        inv,
+        Ended {
+            best_x,
+            best_cost,
+            evaluations,
+            generations,
+            wall_s,
+            reason,
+            interrupted,
+        },
+        threads,
+        load0,
+    )
+}
+
+/// How a search ended, before its result files are written.
+struct Ended {
+    best_x: Option<Vec<f64>>,
+    best_cost: f64,
+    evaluations: u64,
+    generations: u64,
+    wall_s: f64,
+    reason: String,
+    interrupted: bool,
+}
+
+/// The solver and state of the last generation's checkpoint, after an interrupt inside a
+/// generation.
+fn saved_at_interrupt<S, I>(cp: &RunCheckpoint, out: &Path) -> Result<(S, I), OptimiseError>
+where
+    S: Serialize + serde::de::DeserializeOwned,
+    I: Serialize + serde::de::DeserializeOwned + ClearTermination,
+{
+    if !cp.exists() {
+        return Err(OptimiseError::Interrupted(format!(
+            "before the first generation finished: nothing was saved to resume; delete {} \
+             and start again",
+            out.display()
+        )));
+    }
+    cp.load_for_resume()
+}
+
+/// Writes best.json and summary.json of a finished or interrupted search.
+fn finish_run(
+    problem: &WalkProblem,
+    manifest: &Manifest,
+    inv: &Invocation,
+    end: Ended,
+    threads: usize,
+    load0: Option<f64>,
+) -> Result<RunSummary, OptimiseError> {
+    let spec = &manifest.spec;
+    let Ended {
+        best_x,
+        best_cost,
+        evaluations,
+        generations,
+        wall_s,
+        reason,
+        interrupted,
+    } = end;
     let best_x = best_x.ok_or_else(|| OptimiseError::Run("no best point".into()))?;
-    let report = finish(&problem, &best_x)?;
+    let report = finish(problem, &best_x)?;
     let params = problem.decode(&best_x)?;
     let mut params = params;
     params.notes = Some(format!(

@@ -65,6 +65,9 @@ pub enum OptimiseError {
         #[source]
         source: std::io::Error,
     },
+    /// SIGINT/SIGTERM arrived before anything could be saved to resume from.
+    #[error("interrupted (SIGINT/SIGTERM) {0}")]
+    Interrupted(String),
     /// An error raised inside argmin's executor or the cost function.
     #[error("optimisation run failed: {0}")]
     Run(String),

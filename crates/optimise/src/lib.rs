@@ -56,6 +56,7 @@ pub mod cmaes;
 pub mod driver;
 pub mod emg;
 pub mod error;
+pub mod interrupt;
 pub mod problem;
 pub mod pso;
 

@@ -927,6 +927,9 @@ impl CostFunction for WalkProblem {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
+        if crate::interrupt::requested() {
+            return Err(Error::msg(crate::interrupt::MESSAGE));
+        }
         Ok(self.evaluate(u).cost)
     }
 

@@ -87,7 +87,15 @@ where
             .par_iter()
             .map(|x| problem.cost(x))
             .collect::<Result<Vec<f64>, Error>>()
-            .map_err(|e| OptimiseError::Run(e.to_string()))?
+            .map_err(|e| {
+                if crate::interrupt::requested() {
+                    OptimiseError::Interrupted(
+                        "before the initial swarm was evaluated: nothing was saved".into(),
+                    )
+                } else {
+                    OptimiseError::Run(e.to_string())
+                }
+            })?
     };
     let swarm = positions
         .into_iter()
