@@ -342,3 +342,77 @@ fn sigterm_stops_a_generation_part_way_and_the_run_resumes_exactly() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+/// Items 3 and 11 under `metab mujoco-muscles`: a `timestep="0.000"` MJCF stepped forever
+/// and a nan site position hung in mj_loadXML (now refused at load, naming the attribute);
+/// a control CSV with negative times gave "--duration must be > 0 s, got -1" though no
+/// --duration was given; a duration beyond the step cap is refused saying how many steps.
+#[test]
+fn mujoco_muscles_refuses_what_would_hang_and_names_the_real_cause() {
+    let dir = temp_dir("failure", "mm");
+    std::fs::create_dir_all(&dir).unwrap();
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/mujoco-muscles/models");
+    let arm = std::fs::read_to_string(models.join("arm.xml")).unwrap();
+    let ctrl = models.join("arm-ctrl.csv");
+    let toml = models.join("arm-muscles.toml");
+    let run = |xml: &Path, ctrl: &Path, extra: &[&str]| {
+        let mut args = vec![
+            xml.to_str().unwrap(),
+            "--ctrl",
+            ctrl.to_str().unwrap(),
+            "--muscles",
+            toml.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        metab("mujoco-muscles", &args)
+    };
+    let zero_dt = dir.join("zero-dt.xml");
+    assert!(arm.contains("timestep=\"0.002\""));
+    std::fs::write(
+        &zero_dt,
+        arm.replace("timestep=\"0.002\"", "timestep=\"0.000\""),
+    )
+    .unwrap();
+    let (code, _, err) = run(&zero_dt, &ctrl, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("timestep=\"0.000\""), "{err}");
+    let nan_site = dir.join("nan-site.xml");
+    let with_nan = regex_free_replace_first_site_pos(&arm, "nan 0 0");
+    std::fs::write(&nan_site, with_nan).unwrap();
+    let (code, _, err) = run(&nan_site, &ctrl, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("pos=\"nan 0 0\""), "{err}");
+    // negative times in the CSV, no --duration
+    let csv = std::fs::read_to_string(&ctrl).unwrap();
+    let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
+    let width = header.split(',').count();
+    let negative = dir.join("negative.csv");
+    let row = |t: &str| {
+        std::iter::once(t.to_string())
+            .chain((1..width).map(|_| "0".to_string()))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    std::fs::write(
+        &negative,
+        format!("{header}\n{}\n{}\n", row("-2"), row("-1")),
+    )
+    .unwrap();
+    let (code, _, err) = run(&models.join("arm.xml"), &negative, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("control CSV"), "{err}");
+    assert!(!err.contains("--duration must"), "{err}");
+    // a run long by request beyond the cap
+    let (code, _, err) = run(&models.join("arm.xml"), &ctrl, &["--duration", "1e9"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("steps"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `xml` with the `pos` of its first `<site` replaced by `pos`.
+fn regex_free_replace_first_site_pos(xml: &str, pos: &str) -> String {
+    let at = xml.find("<site").expect("a site");
+    let p = at + xml[at..].find("pos=\"").expect("a site pos") + 5;
+    let end = p + xml[p..].find('"').unwrap();
+    format!("{}{pos}{}", &xml[..p], &xml[end..])
+}

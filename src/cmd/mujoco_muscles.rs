@@ -116,11 +116,37 @@ pub fn run(args: MujocoMusclesArgs) -> anyhow::Result<ExitCode> {
         eprintln!("metab mujoco-muscles: warning: {w}");
     }
     let schedule = ControlSchedule::from_path(&args.ctrl, &model)?;
-    let duration = args.duration.unwrap_or_else(|| schedule.end_time());
-    if !duration.is_finite() || duration <= 0.0 {
-        anyhow::bail!("--duration must be > 0 s, got {duration}");
-    }
-    let steps = (duration / model.timestep()).round().max(1.0) as u64;
+    let duration = match args.duration {
+        Some(d) => {
+            anyhow::ensure!(
+                d.is_finite() && d > 0.0,
+                "--duration must be > 0 s, got {d}"
+            );
+            d
+        }
+        None => {
+            let end = schedule.end_time();
+            anyhow::ensure!(
+                end.is_finite() && end > 0.0,
+                "the control CSV {} ends at {end} s: its last time must be > 0 s (or give \
+                 --duration)",
+                args.ctrl.display()
+            );
+            end
+        }
+    };
+    let dt = model.timestep();
+    anyhow::ensure!(
+        dt.is_finite() && dt > 0.0,
+        "the model's timestep must be > 0 s, got {dt}"
+    );
+    let steps = (duration / dt).round().max(1.0);
+    anyhow::ensure!(
+        steps <= MAX_STEPS,
+        "{duration} s at a {dt} s timestep is {steps:.3e} steps, more than the {MAX_STEPS:e} \
+         this command runs: shorten --duration (or the control CSV)"
+    );
+    let steps = steps as u64;
     let mut meter = EnergyMeter::new(set);
     let mut data = Data::new(&model)?;
     for _ in 0..steps {
@@ -135,3 +161,7 @@ pub fn run(args: MujocoMusclesArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// The most steps one `metab mujoco-muscles` run takes (10^9: hours of CPU); more is refused
+/// rather than left running (issue #17, item 3).
+const MAX_STEPS: f64 = 1e9;

@@ -114,6 +114,7 @@ mod error;
 mod guard;
 mod kind;
 mod model;
+mod precheck;
 mod vfs;
 mod warning;
 

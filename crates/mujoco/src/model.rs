@@ -73,6 +73,12 @@ impl Model {
             origin: origin.clone(),
             message: "path contains a NUL byte".into(),
         })?;
+        // a file that cannot be read (or is not text) is left to MuJoCo's own message
+        if let Ok(text) = std::fs::read_to_string(path) {
+            if let Some(message) = crate::precheck::refuse(&text) {
+                return Err(Error::Load { origin, message });
+            }
+        }
         Model::load(&c_path, None, origin)
     }
 
@@ -89,6 +95,9 @@ impl Model {
                 origin,
                 message: "empty MJCF string".into(),
             });
+        }
+        if let Some(message) = crate::precheck::refuse(xml) {
+            return Err(Error::Load { origin, message });
         }
         guard::check_version()?;
         let mut vfs = Vfs::new();
