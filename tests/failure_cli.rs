@@ -416,3 +416,39 @@ fn regex_free_replace_first_site_pos(xml: &str, pos: &str) -> String {
     let end = p + xml[p..].find('"').unwrap();
     format!("{}{pos}{}", &xml[..p], &xml[end..])
 }
+
+/// Item 11: settings with speed_tolerance_m_per_s 1e-308 or a weight of 1e308 were accepted
+/// and returned a fallen step with exit 0; they are refused naming the field.
+#[test]
+fn settings_that_overflow_the_cost_are_refused_naming_the_field() {
+    let dir = temp_dir("failure", "settings");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (json, needle) in [
+        (
+            r#"{"speed_tolerance_m_per_s": 1e-308}"#,
+            "speed_tolerance_m_per_s",
+        ),
+        (
+            r#"{"weights": {"periodicity": 1e308, "speed": 1, "cot": 1, "borrowed": 1, "touchdown": 1, "slip": 1, "grf": 100}}"#,
+            "weights.periodicity",
+        ),
+        (
+            r#"{"weights": {"periodicity": 1, "speed": 1, "cot": 1, "borrowed": 1, "touchdown": 1, "slip": 1, "grf": 1e308}}"#,
+            "weights.grf",
+        ),
+    ] {
+        let path = dir.join("settings.json");
+        std::fs::write(&path, json).unwrap();
+        let res = optimise(
+            &dir.join("run"),
+            &["--budget", "36", "--settings", path.to_str().unwrap()],
+        )
+        .output()
+        .unwrap();
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert_eq!(res.status.code(), Some(2), "{json}: {err}");
+        assert!(err.contains(needle), "{json}: {err}");
+        assert!(!dir.join("run").join("run.json").exists(), "{json}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -271,6 +271,14 @@ impl Default for WalkSettings {
     }
 }
 
+/// The smallest [`WalkSettings::speed_tolerance_m_per_s`], m/s (smaller makes the speed
+/// term's square overflow for any step off the target).
+pub const MIN_SPEED_TOLERANCE: f64 = 1e-4;
+/// The largest [`WalkSettings::speed_tolerance_m_per_s`], m/s.
+pub const MAX_SPEED_TOLERANCE: f64 = 5.0;
+/// The largest cost weight (the default GRF weight is 100).
+pub const MAX_WEIGHT: f64 = 1e6;
+
 impl WalkSettings {
     /// Checks the values.
     pub fn validate(&self) -> Result<(), OptimiseError> {
@@ -281,8 +289,12 @@ impl WalkSettings {
                 self.target_speed_m_per_s
             ));
         }
-        if !(self.speed_tolerance_m_per_s > 0.0 && self.speed_tolerance_m_per_s.is_finite()) {
-            return bad("speed tolerance must be positive".into());
+        let tol = self.speed_tolerance_m_per_s;
+        if !(MIN_SPEED_TOLERANCE..=MAX_SPEED_TOLERANCE).contains(&tol) {
+            return bad(format!(
+                "speed_tolerance_m_per_s must be in [{MIN_SPEED_TOLERANCE}, \
+                 {MAX_SPEED_TOLERANCE}] m/s, got {tol:e}"
+            ));
         }
         let [lo, hi] = self.step_duration_range_s;
         if !(lo > 0.05 && hi > lo && hi < 3.0) {
@@ -326,19 +338,21 @@ impl WalkSettings {
                 self.grf_limit_bw
             ));
         }
-        if [
-            w.periodicity,
-            w.speed,
-            w.cot,
-            w.borrowed,
-            w.touchdown,
-            w.slip,
-            w.grf,
-        ]
-        .iter()
-        .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return bad("cost weights must be finite and >= 0".into());
+        for (name, v) in [
+            ("periodicity", w.periodicity),
+            ("speed", w.speed),
+            ("cot", w.cot),
+            ("borrowed", w.borrowed),
+            ("touchdown", w.touchdown),
+            ("slip", w.slip),
+            ("grf", w.grf),
+        ] {
+            if !(0.0..=MAX_WEIGHT).contains(&v) {
+                return bad(format!(
+                    "weights.{name} must be in [0, {MAX_WEIGHT:e}], got {v:e} (larger weights \
+                     overflow the cost of every step to the same value)"
+                ));
+            }
         }
         if !(0.0..=1.0).contains(&self.stim_floor) {
             return bad("stim floor must be in [0, 1]".into());
