@@ -452,3 +452,17 @@ fn settings_that_overflow_the_cost_are_refused_naming_the_field() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Item 3: `walk simulate --duration 1e9` or `--timestep 1e-9` ran for hours or days
+/// without a word; above 10^7 steps it is refused saying how many, unless --long.
+#[test]
+fn a_walk_long_by_request_is_refused_without_long() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
+    for extra in [&["--duration", "1e9"][..], &["--timestep", "1e-9"][..]] {
+        let mut args = vec!["simulate", "--no-log", "--excitations", example];
+        args.extend_from_slice(extra);
+        let (code, _, err) = metab("walk", &args);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains("steps") && err.contains("--long"), "{err}");
+    }
+}

@@ -59,6 +59,10 @@ struct SimulateArgs {
     /// Keep simulating after a fall (default: stop at the fall).
     #[arg(long)]
     no_stop_on_fall: bool,
+    /// Allow a run of more than 10^7 steps (--duration / --timestep), which is refused
+    /// otherwise; its step count is printed first.
+    #[arg(long)]
+    long: bool,
     #[command(flatten)]
     model: ModelArgs,
     #[command(flatten)]
@@ -125,6 +129,22 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     let mut out = std::io::stdout().lock();
     let params = StepParams::from_path(&a.excitations)?;
     let (model, path) = load_model(&a.model, a.timestep)?;
+    // runs long by request say so, or are refused (issue #17, item 3)
+    let duration = a.duration.unwrap_or(params.step_duration_s);
+    let steps = duration / model.timestep();
+    if steps > MAX_STEPS {
+        anyhow::ensure!(
+            a.long,
+            "{duration} s at a {} s timestep is {steps:.3e} steps, more than the {MAX_STEPS:e} \
+             walk simulate runs unasked (minutes to days of CPU): shorten --duration, lengthen \
+             --timestep, or pass --long",
+            model.timestep()
+        );
+        eprintln!(
+            "walk simulate: {steps:.3e} steps ({duration} s at {} s); Ctrl-C stops it",
+            model.timestep()
+        );
+    }
     let opts = SimOptions {
         duration_s: a.duration,
         stop_on_fall: !a.no_stop_on_fall,
@@ -285,3 +305,6 @@ fn run_calibrate(a: ModelArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// The most steps `metab walk simulate` runs without `--long`.
+const MAX_STEPS: f64 = 1e7;
