@@ -466,3 +466,22 @@ fn a_walk_long_by_request_is_refused_without_long() {
         assert!(err.contains("steps") && err.contains("--long"), "{err}");
     }
 }
+
+/// scripts/fuzz finding (seed 1): a best step that went backwards printed "CoT inf
+/// J/(kg·m)"; an undefined cost of transport is said in words.
+#[test]
+fn an_undefined_cost_of_transport_is_not_printed_as_inf() {
+    let dir = temp_dir("failure", "cot");
+    let res = optimise(&dir.join("run"), &["--budget", "18", "--speed", "1e-308"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&res.stdout);
+    assert_eq!(
+        res.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    assert!(!out.contains("inf"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}

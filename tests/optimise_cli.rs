@@ -242,7 +242,7 @@ fn bad_solver_settings_are_refused_before_the_run_starts() {
         assert_eq!(code, 2, "{args:?}: {stdout}\n{err}");
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
-        assert!(!out.join("run.json").exists(), "{args:?} wrote a run");
+        assert!(!out.exists(), "{args:?} wrote into --out");
     }
     std::fs::remove_dir_all(&dir).ok();
 }

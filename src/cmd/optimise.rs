@@ -105,10 +105,10 @@ impl ProgressSink for Bar {
     fn generation(&mut self, l: &ProgressLine) {
         let msg = match &l.best {
             Some(b) => format!(
-                "gen {} best {:.4} CoT {:.3} J/(kg·m) speed {:.3} m/s periodicity {:.3} ({:.1}°)",
+                "gen {} best {:.4} CoT {} speed {:.3} m/s periodicity {:.3} ({:.1}°)",
                 l.generation,
                 l.best_cost,
-                b.cost_of_transport_j_per_kg_m,
+                cot_text(b.cost_of_transport_j_per_kg_m),
                 b.mean_speed_m_per_s,
                 b.periodicity.scaled_ms,
                 b.periodicity.angle_rms_deg
@@ -212,6 +212,8 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         }
         spec.model = model_files(a.model.as_deref(), a.muscles.as_deref())?;
         spec.command = command;
+        // before anything is written into --out
+        spec.validate()?;
         Some(spec)
     };
     if let Some(t) = a.threads {
@@ -346,13 +348,13 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     match &b.summary {
         Some(s) => {
             println!(
-                "best: cost {:.4} ({:?}); speed {:.3} m/s, step {:.3} s, metabolic rate {:.3} W/kg, CoT {:.3} J/(kg·m)",
+                "best: cost {:.4} ({:?}); speed {:.3} m/s, step {:.3} s, metabolic rate {:.3} W/kg, CoT {}",
                 summary.best_cost,
                 b.tier,
                 s.mean_speed_m_per_s,
                 s.step_duration_s,
                 s.metabolic_rate_w_per_kg,
-                s.cost_of_transport_j_per_kg_m
+                cot_text(s.cost_of_transport_j_per_kg_m)
             );
             println!(
                 "periodicity: scaled {:.3}, angles {:.2}° RMS, angular velocities {:.1}°/s RMS, hip height {:+.3} m, hip velocity [{:+.3}, {:+.3}] m/s",
@@ -466,4 +468,14 @@ fn check_unchanged(files: &ModelFiles, source: &ModelSource) -> anyhow::Result<(
         }
     }
     Ok(())
+}
+
+/// A cost of transport for people: undefined (not "inf") for a step that went nowhere or
+/// backwards (issue #17: every number printed is finite).
+fn cot_text(cot: f64) -> String {
+    if cot.is_finite() {
+        format!("{cot:.3} J/(kg·m)")
+    } else {
+        "undefined (no forward distance)".to_string()
+    }
 }
