@@ -1,4 +1,5 @@
 // throwaway gait probe (not committed)
+#![allow(clippy::needless_range_loop)] // issue #17 branch: keeps clippy -D warnings clean; this probe came in with 84ab293
 use metab_gait::params::RecordOptions;
 use metab_gait::winter::WinterGait;
 use metab_gait::{simulate, GaitModel, SimOptions, StepParams};

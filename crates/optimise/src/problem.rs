@@ -708,7 +708,7 @@ impl WalkProblem {
                 k + 2,
                 self.base_qpos[k + 2]
             )
-        } else if i >= IDX_MUSCLES && i < N_PARAMS {
+        } else if (IDX_MUSCLES..N_PARAMS).contains(&i) {
             let m = (i - IDX_MUSCLES) / PER_MUSCLE;
             let k = (i - IDX_MUSCLES) % PER_MUSCLE;
             let what = if k < 4 {
