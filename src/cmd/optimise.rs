@@ -15,8 +15,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use metab_gait::{ContactKind, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use metab_optimise::driver::{
-    run_search, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink, RunSpec,
-    SolverKind,
+    run_search_locked, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink,
+    RunLock, RunSpec, SolverKind,
 };
 use metab_optimise::{WalkProblem, WalkSettings};
 
@@ -106,10 +106,10 @@ impl ProgressSink for Bar {
     fn generation(&mut self, l: &ProgressLine) {
         let msg = match &l.best {
             Some(b) => format!(
-                "gen {} best {:.4} CoT {:.3} J/(kg·m) speed {:.3} m/s periodicity {:.3} ({:.1}°)",
+                "gen {} best {:.4} CoT {} speed {:.3} m/s periodicity {:.3} ({:.1}°)",
                 l.generation,
                 l.best_cost,
-                b.cost_of_transport_j_per_kg_m,
+                cot_text(b.cost_of_transport_j_per_kg_m),
                 b.mean_speed_m_per_s,
                 b.periodicity.scaled_ms,
                 b.periodicity.angle_rms_deg
@@ -213,6 +213,8 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         }
         spec.model = model_files(a.model.as_deref(), a.muscles.as_deref())?;
         spec.command = command;
+        // before anything is written into --out
+        spec.validate()?;
         Some(spec)
     };
     if let Some(t) = a.threads {
@@ -272,6 +274,9 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         threads: a.threads,
         stop: None,
     };
+    // One optimiser per directory (issue #17, item 6): the lock comes before anything is
+    // written there, the run log included.
+    let lock = RunLock::acquire(&a.out)?;
     // run_search refuses a directory that already holds a run; check before starting the
     // log there, for a clear message and no stray log file.
     if !a.resume && a.out.join("run.json").exists() {
@@ -295,8 +300,12 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         bar: bar.clone(),
         plain,
     });
-    let result = run_search(model.clone(), spec, &inv, sink);
+    let result = run_search_locked(model.clone(), spec, &inv, sink, &lock);
     let written = log.finish();
+    if let Err(e @ metab_optimise::OptimiseError::Interrupted(_)) = &result {
+        eprintln!("metab: {e}");
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
     let summary = result.with_context(|| format!("walking optimisation in {}", a.out.display()))?;
     written
         .with_context(|| format!("finishing the run log {}", a.out.join(&log_name).display()))?;
@@ -341,13 +350,13 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     match &b.summary {
         Some(s) => {
             println!(
-                "best: cost {:.4} ({:?}); speed {:.3} m/s, step {:.3} s, metabolic rate {:.3} W/kg, CoT {:.3} J/(kg·m)",
+                "best: cost {:.4} ({:?}); speed {:.3} m/s, step {:.3} s, metabolic rate {:.3} W/kg, CoT {}",
                 summary.best_cost,
                 b.tier,
                 s.mean_speed_m_per_s,
                 s.step_duration_s,
                 s.metabolic_rate_w_per_kg,
-                s.cost_of_transport_j_per_kg_m
+                cot_text(s.cost_of_transport_j_per_kg_m)
             );
             println!(
                 "periodicity: scaled {:.3}, angles {:.2}° RMS, angular velocities {:.1}°/s RMS, hip height {:+.3} m, hip velocity [{:+.3}, {:+.3}] m/s",
@@ -384,8 +393,16 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         a.out.display(),
         log_name
     );
+    if summary.interrupted {
+        // scripts can tell an interrupted run from a finished one (issue #17, item 7)
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
     Ok(ExitCode::SUCCESS)
 }
+
+/// Exit code of a run stopped by SIGINT/SIGTERM (checkpoint and best-so-far saved): 130,
+/// the shell's code for SIGINT.
+pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// The model files of a new run: absolute paths and their SHA-256 (also `walk sweep`).
 pub(crate) fn model_files(
@@ -455,4 +472,14 @@ fn check_unchanged(files: &ModelFiles, source: &ModelSource) -> anyhow::Result<(
         }
     }
     Ok(())
+}
+
+/// A cost of transport for people: undefined (not "inf") for a step that went nowhere or
+/// backwards (issue #17: every number printed is finite).
+fn cot_text(cot: f64) -> String {
+    if cot.is_finite() {
+        format!("{cot:.3} J/(kg·m)")
+    } else {
+        "undefined (no forward distance)".to_string()
+    }
 }

@@ -4,7 +4,9 @@
 //! Files in the output directory:
 //! * `run.json` — the run manifest (run id, settings, solver, budget, seed, model files,
 //!   command);
-//! * `checkpoint/<run-id>.arg` — argmin file checkpoint, saved every generation;
+//! * `checkpoint/<run-id>.arg` — the checkpoint (argmin solver and state, sealed to the run:
+//!   run id, settings hash, checksum), saved every generation;
+//! * `lock` — held (flock) while an optimiser writes here;
 //! * `progress.jsonl` — one JSON line per generation;
 //! * `best.json` — the best step parameters (a file `metab walk simulate` accepts);
 //! * `summary.json` — the numbers of the best step and of the run.
@@ -88,6 +90,12 @@ impl std::str::FromStr for Budget {
         }
     }
 }
+
+/// The largest [`RunSpec::sigma0`]: 10 unit boxes (more only clips every sample to the
+/// box's faces).
+pub const MAX_SIGMA0: f64 = 10.0;
+/// The largest [`RunSpec::popsize`] (the walking problem's default is 18).
+pub const MAX_POPSIZE: usize = 10_000;
 
 /// Everything that defines a walking search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -176,6 +184,47 @@ impl RunSpec {
         }
     }
 
+    /// Checks the solver settings before any file is written or argmin sees them
+    /// (issue #17, item 2: `--solver pso --sigma0 1e308` panicked inside argmin):
+    /// `sigma0` in `(0, MAX_SIGMA0]`, `popsize` in `[2, MAX_POPSIZE]` and, with an
+    /// evaluation budget, at most the budget (one generation must fit in it), a time budget
+    /// finite and > 0.
+    ///
+    /// # Errors
+    /// [`OptimiseError::InvalidConfig`] naming the setting.
+    pub fn validate(&self) -> Result<(), OptimiseError> {
+        if !(self.sigma0.is_finite() && self.sigma0 > 0.0 && self.sigma0 <= MAX_SIGMA0) {
+            return Err(OptimiseError::InvalidConfig(format!(
+                "sigma0 must be > 0 and <= {MAX_SIGMA0} (unit-box units: 1 spans each \
+                 parameter's whole range), got {}",
+                self.sigma0
+            )));
+        }
+        if let Some(p) = self.popsize {
+            if !(2..=MAX_POPSIZE).contains(&p) {
+                return Err(OptimiseError::InvalidConfig(format!(
+                    "popsize must be 2 to {MAX_POPSIZE}, got {p}"
+                )));
+            }
+            if let Budget::Evaluations(n) = self.budget {
+                if p as u64 > n {
+                    return Err(OptimiseError::InvalidConfig(format!(
+                        "popsize {p} does not fit the budget of {n} evaluations (one \
+                         generation evaluates popsize steps): raise --budget or lower --popsize"
+                    )));
+                }
+            }
+        }
+        if let Budget::Seconds(s) = self.budget {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(OptimiseError::InvalidConfig(format!(
+                    "a time budget must be finite and > 0 s, got {s}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// The starting point in the unit box: [`init`](Self::init) if given, else the EMG
     /// start.
     ///
@@ -186,7 +235,7 @@ impl RunSpec {
         match &self.init {
             Some(p) => problem.encode(p).map_err(|e| {
                 OptimiseError::InvalidConfig(format!(
-                    "the initial step does not fit this problem's ranges: {e}"
+                    "the initial step (--init) does not fit this problem's ranges (--settings): {e}"
                 ))
             }),
             None => problem.emg_start(
@@ -397,14 +446,88 @@ pub struct Invocation {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
+/// An exclusive lock on an output directory (its `lock` file, `flock`ed through
+/// [`std::fs::File::try_lock`]), held while a search writes there: a second optimiser into
+/// the same `--out` is refused at once (issue #17, item 6: two at the same instant both
+/// ran and interleaved their files). The operating system releases it when the process
+/// ends, however it ends (kill -9 included), so a stale lock cannot block a resume.
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+impl RunLock {
+    /// The lock file's name inside the output directory.
+    pub const FILE: &'static str = "lock";
+
+    /// Creates `out` if needed and takes its lock.
+    ///
+    /// # Errors
+    /// [`OptimiseError::Locked`] if another process holds it (naming its pid when known);
+    /// [`OptimiseError::Io`] if the directory or lock file cannot be created.
+    pub fn acquire(out: &Path) -> Result<RunLock, OptimiseError> {
+        let path = out.join(Self::FILE);
+        let io = |source| OptimiseError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        std::fs::create_dir_all(out).map_err(|source| OptimiseError::Io {
+            path: out.display().to_string(),
+            source,
+        })?;
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(io)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let holder = std::fs::read_to_string(&path)
+                    .ok()
+                    .and_then(|t| t.trim().parse::<u32>().ok())
+                    .map_or_else(String::new, |pid| format!(" (pid {pid})"));
+                return Err(OptimiseError::Locked {
+                    dir: out.display().to_string(),
+                    holder,
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
+        }
+        // the holder's pid, for the message of the one refused
+        file.set_len(0).map_err(io)?;
+        writeln!(file, "{}", std::process::id()).map_err(io)?;
+        Ok(RunLock { _file: file })
+    }
+}
+
 /// Run (or resume) a walking search. On Ctrl-C the run stops after the current
 /// generation, keeps its checkpoint and writes its best so far; `interrupted` is then set.
+/// Takes the output directory's [`RunLock`] for the run; a caller that writes there
+/// itself before the run takes the lock first and calls [`run_search_locked`].
 pub fn run_search<S: ProgressSink + 'static>(
     model: Arc<GaitModel>,
     spec: Option<RunSpec>,
     inv: &Invocation,
-    mut sink: S,
+    sink: S,
 ) -> Result<RunSummary, OptimiseError> {
+    let lock = RunLock::acquire(&inv.out)?;
+    run_search_locked(model, spec, inv, sink, &lock)
+}
+
+/// [`run_search`] with the output directory's lock already held by the caller.
+pub fn run_search_locked<S: ProgressSink + 'static>(
+    model: Arc<GaitModel>,
+    spec: Option<RunSpec>,
+    inv: &Invocation,
+    mut sink: S,
+    _lock: &RunLock,
+) -> Result<RunSummary, OptimiseError> {
+    if let Some(spec) = &spec {
+        spec.validate()?;
+    }
     let cp_dir = inv.out.join("checkpoint");
     let manifest_path = inv.out.join("run.json");
     let (manifest, checkpoint) = if inv.resume {
@@ -418,7 +541,8 @@ pub fn run_search<S: ProgressSink + 'static>(
                 )));
             }
         }
-        let cp = RunCheckpoint::resume(&cp_dir, CheckpointingFrequency::Always)?;
+        let cp = RunCheckpoint::resume(&cp_dir, CheckpointingFrequency::Always)?
+            .bound_to(settings_sha256(&m.spec)?);
         if cp.run_id() != m.run_id {
             return Err(OptimiseError::Checkpoint(format!(
                 "checkpoint {} does not belong to run {}",
@@ -430,7 +554,8 @@ pub fn run_search<S: ProgressSink + 'static>(
     } else {
         let spec = spec.ok_or_else(|| OptimiseError::InvalidConfig("no run given".into()))?;
         let run_id = new_run_id(&spec);
-        let cp = RunCheckpoint::fresh(&cp_dir, &run_id, CheckpointingFrequency::Always)?;
+        let cp = RunCheckpoint::fresh(&cp_dir, &run_id, CheckpointingFrequency::Always)?
+            .bound_to(settings_sha256(&spec)?);
         if manifest_path.exists() {
             return Err(OptimiseError::Checkpoint(format!(
                 "{} already holds a run ({}); resume it with --resume or choose another --out",
@@ -447,12 +572,25 @@ pub fn run_search<S: ProgressSink + 'static>(
         (m, cp)
     };
     let spec = &manifest.spec;
+    // a resumed run.json may have been edited
+    spec.validate()?;
+    crate::interrupt::install();
+    crate::interrupt::reset();
     let problem = WalkProblem::new(model, spec.settings.clone())?;
     let threads = inv.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| OptimiseError::InvalidConfig(format!("thread pool: {e}")))?;
+    if inv.resume {
+        // a run killed while writing leaves half a line (issue #17, item 7)
+        let dropped = repair_progress_log(&inv.out.join("progress.jsonl"))?;
+        if dropped > 0 {
+            sink.message(&format!(
+                "progress.jsonl ended in a half-written line ({dropped} bytes, from a killed run): removed"
+            ));
+        }
+    }
     let log = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -494,151 +632,262 @@ pub fn run_search<S: ProgressSink + 'static>(
         }
     };
 
-    let (best_x, best_cost, evaluations, generations, wall_s, reason, interrupted) =
-        match spec.solver {
-            SolverKind::Cmaes => {
-                let (solver, state): (CmaEs, CmaesState) = if inv.resume {
-                    checkpoint.load_for_resume()?
-                } else {
-                    let cfg = CmaesConfig {
-                        sigma0: spec.sigma0,
-                        popsize: spec.popsize,
-                        seed: spec.seed,
-                        bounds: Some(BoxTransform::unit(problem.dim())),
-                        max_evals: match spec.budget {
-                            Budget::Evaluations(n) => Some(n),
-                            Budget::Seconds(_) => None,
-                        },
-                        wall_budget_s: match spec.budget {
-                            Budget::Seconds(s) => Some(s),
-                            Budget::Evaluations(_) => None,
-                        },
-                        // Rugged landscape: stop on ~300 generations without median progress
-                        // rather than pycma's n-scaled default (≈ 8000 generations at n = 122).
-                        tol_stagnation: Some(300),
-                        diagonal_generations: spec.diagonal_generations,
-                        restarts: spec.restarts,
-                        ..CmaesConfig::default()
-                    };
-                    (CmaEs::new(x0, cfg)?, CmaesState::new())
+    let (best_x, best_cost, evaluations, generations, wall_s, reason, interrupted) = match spec
+        .solver
+    {
+        SolverKind::Cmaes => {
+            let (solver, state): (CmaEs, CmaesState) = if inv.resume {
+                checkpoint.load_for_resume()?
+            } else {
+                let cfg = CmaesConfig {
+                    sigma0: spec.sigma0,
+                    popsize: spec.popsize,
+                    seed: spec.seed,
+                    bounds: Some(BoxTransform::unit(problem.dim())),
+                    max_evals: match spec.budget {
+                        Budget::Evaluations(n) => Some(n),
+                        Budget::Seconds(_) => None,
+                    },
+                    wall_budget_s: match spec.budget {
+                        Budget::Seconds(s) => Some(s),
+                        Budget::Evaluations(_) => None,
+                    },
+                    // Rugged landscape: stop on ~300 generations without median progress
+                    // rather than pycma's n-scaled default (≈ 8000 generations at n = 122).
+                    tol_stagnation: Some(300),
+                    diagonal_generations: spec.diagonal_generations,
+                    restarts: spec.restarts,
+                    ..CmaesConfig::default()
                 };
-                let mut observer = observer;
-                observer.restarts_seen = u64::from(solver.restarts_done());
-                let cp = checkpoint.clone();
-                let res = pool
-                    .install(|| {
-                        Executor::new(problem.clone(), solver)
-                            .configure(|_| state)
-                            .checkpointing(cp)
-                            .ctrlc(handle_ctrlc)
-                            .add_observer(observer, ObserverMode::Always)
-                            .run()
-                    })
-                    .map_err(run_err)?;
-                let interrupted = matches!(
-                    res.state.get_termination_reason(),
-                    Some(TerminationReason::Interrupt)
-                );
-                if interrupted {
-                    // Saved as not terminated: argmin's executor reloads this file on resume and
-                    // would stop at once on a terminated state.
-                    let mut st = res.state.clone();
-                    st.clear_termination();
-                    Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
+                (CmaEs::new(x0, cfg)?, CmaesState::new())
+            };
+            let mut observer = observer;
+            observer.restarts_seen = u64::from(solver.restarts_done());
+            let cp = checkpoint.clone();
+            let res = pool.install(|| {
+                Executor::new(problem.clone(), solver)
+                    .configure(|_| state)
+                    .checkpointing(cp)
+                    .ctrlc(handle_ctrlc)
+                    .add_observer(observer, ObserverMode::Always)
+                    .run()
+            });
+            let res = match res {
+                Ok(res) => res,
+                Err(_) if crate::interrupt::requested() => {
+                    // stopped inside a generation: the last one's checkpoint stands
+                    let (solver, state): (CmaEs, CmaesState) =
+                        saved_at_interrupt(&checkpoint, &inv.out)?;
+                    return finish_run(
+                        &problem,
+                        &manifest,
+                        inv,
+                        Ended {
+                            best_x: state.get_best_param().cloned(),
+                            best_cost: state.get_best_cost(),
+                            evaluations: solver.evaluations(),
+                            generations: solver.generation(),
+                            wall_s: solver.elapsed_s(),
+                            reason: crate::interrupt::MESSAGE.into(),
+                            interrupted: true,
+                        },
+                        threads,
+                        load0,
+                    );
                 }
-                let reason = match res.solver.stop_reason() {
-                    Some(s) if !interrupted => s.describe().to_string(),
-                    _ => res
-                        .state
-                        .get_termination_reason()
-                        .map_or("unknown".into(), |r| r.text().to_string()),
-                };
-                let (bx, bc) = (
-                    res.state.get_best_param().cloned(),
-                    res.state.get_best_cost(),
-                );
-                (
-                    bx,
-                    bc,
-                    res.solver.evaluations(),
-                    res.solver.generation(),
-                    res.solver.elapsed_s(),
-                    reason,
-                    interrupted,
-                )
+                Err(e) => return Err(run_err(e)),
+            };
+            let interrupted = matches!(
+                res.state.get_termination_reason(),
+                Some(TerminationReason::Interrupt)
+            );
+            if interrupted {
+                // Saved as not terminated: argmin's executor reloads this file on resume and
+                // would stop at once on a terminated state.
+                let mut st = res.state.clone();
+                st.clear_termination();
+                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
             }
-            SolverKind::Pso => {
-                let particles = spec
-                    .popsize
-                    .unwrap_or(crate::cmaes::default_popsize(problem.dim()));
-                let (solver, state): (Pso, PsoState) = if inv.resume {
-                    checkpoint.load_for_resume()?
-                } else {
-                    let bounds = BoxTransform::unit(problem.dim());
-                    let (solver, swarm) = pool.install(|| {
-                        seeded_swarm(&problem, &bounds, &x0, spec.sigma0, particles, spec.seed)
-                    })?;
-                    let max_iters = match spec.budget {
-                        Budget::Evaluations(n) => {
-                            (n.saturating_sub(particles as u64)) / particles as u64
-                        }
-                        Budget::Seconds(_) => u64::MAX,
-                    };
-                    (
-                        solver,
-                        PsoState::new().population(swarm).max_iters(max_iters),
-                    )
-                };
-                let mut observer = observer;
-                observer.evals_base = particles as u64;
-                observer.popsize = particles as u64;
-                let cp = checkpoint.clone();
-                let timeout = match spec.budget {
-                    Budget::Seconds(s) => Some(std::time::Duration::from_secs_f64(s)),
-                    Budget::Evaluations(_) => None,
-                };
-                let res = pool
-                    .install(|| {
-                        let exec = Executor::new(problem.clone(), solver)
-                            .configure(|_| state)
-                            .checkpointing(cp)
-                            .ctrlc(handle_ctrlc)
-                            .add_observer(observer, ObserverMode::Always);
-                        match timeout {
-                            Some(t) => exec.timeout(t).run(),
-                            None => exec.run(),
-                        }
-                    })
-                    .map_err(run_err)?;
-                let interrupted = matches!(
-                    res.state.get_termination_reason(),
-                    Some(TerminationReason::Interrupt)
-                );
-                if interrupted {
-                    // Saved as not terminated: argmin's executor reloads this file on resume and
-                    // would stop at once on a terminated state.
-                    let mut st = res.state.clone();
-                    st.clear_termination();
-                    Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
-                }
-                let reason = res
+            let reason = match res.solver.stop_reason() {
+                Some(s) if !interrupted => s.describe().to_string(),
+                _ => res
                     .state
                     .get_termination_reason()
-                    .map_or("unknown".into(), |r| r.text().to_string());
-                let iters = res.state.get_iter();
+                    .map_or("unknown".into(), |r| r.text().to_string()),
+            };
+            let (bx, bc) = (
+                res.state.get_best_param().cloned(),
+                res.state.get_best_cost(),
+            );
+            (
+                bx,
+                bc,
+                res.solver.evaluations(),
+                res.solver.generation(),
+                res.solver.elapsed_s(),
+                reason,
+                interrupted,
+            )
+        }
+        SolverKind::Pso => {
+            let particles = spec
+                .popsize
+                .unwrap_or(crate::cmaes::default_popsize(problem.dim()));
+            let (solver, state): (Pso, PsoState) = if inv.resume {
+                checkpoint.load_for_resume()?
+            } else {
+                let bounds = BoxTransform::unit(problem.dim());
+                let (solver, swarm) = pool.install(|| {
+                    seeded_swarm(&problem, &bounds, &x0, spec.sigma0, particles, spec.seed)
+                })?;
+                let max_iters = match spec.budget {
+                    Budget::Evaluations(n) => {
+                        (n.saturating_sub(particles as u64)) / particles as u64
+                    }
+                    Budget::Seconds(_) => u64::MAX,
+                };
                 (
-                    res.state.get_best_param().map(|p| p.position.clone()),
-                    res.state.get_best_cost(),
-                    particles as u64 * (1 + iters),
-                    iters,
-                    start.elapsed().as_secs_f64(),
-                    reason,
-                    interrupted,
+                    solver,
+                    PsoState::new().population(swarm).max_iters(max_iters),
                 )
+            };
+            let mut observer = observer;
+            observer.evals_base = particles as u64;
+            observer.popsize = particles as u64;
+            let cp = checkpoint.clone();
+            let timeout = match spec.budget {
+                Budget::Seconds(s) => Some(std::time::Duration::from_secs_f64(s)),
+                Budget::Evaluations(_) => None,
+            };
+            let res = pool.install(|| {
+                let exec = Executor::new(problem.clone(), solver)
+                    .configure(|_| state)
+                    .checkpointing(cp)
+                    .ctrlc(handle_ctrlc)
+                    .add_observer(observer, ObserverMode::Always);
+                match timeout {
+                    Some(t) => exec.timeout(t).run(),
+                    None => exec.run(),
+                }
+            });
+            let res = match res {
+                Ok(res) => res,
+                Err(_) if crate::interrupt::requested() => {
+                    let (_, state): (Pso, PsoState) = saved_at_interrupt(&checkpoint, &inv.out)?;
+                    let iters = state.get_iter();
+                    return finish_run(
+                        &problem,
+                        &manifest,
+                        inv,
+                        Ended {
+                            best_x: state.get_best_param().map(|p| p.position.clone()),
+                            best_cost: state.get_best_cost(),
+                            evaluations: particles as u64 * (1 + iters),
+                            generations: iters,
+                            wall_s: start.elapsed().as_secs_f64(),
+                            reason: crate::interrupt::MESSAGE.into(),
+                            interrupted: true,
+                        },
+                        threads,
+                        load0,
+                    );
+                }
+                Err(e) => return Err(run_err(e)),
+            };
+            let interrupted = matches!(
+                res.state.get_termination_reason(),
+                Some(TerminationReason::Interrupt)
+            );
+            if interrupted {
+                // Saved as not terminated: argmin's executor reloads this file on resume and
+                // would stop at once on a terminated state.
+                let mut st = res.state.clone();
+                st.clear_termination();
+                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
             }
-        };
+            let reason = res
+                .state
+                .get_termination_reason()
+                .map_or("unknown".into(), |r| r.text().to_string());
+            let iters = res.state.get_iter();
+            (
+                res.state.get_best_param().map(|p| p.position.clone()),
+                res.state.get_best_cost(),
+                particles as u64 * (1 + iters),
+                iters,
+                start.elapsed().as_secs_f64(),
+                reason,
+                interrupted,
+            )
+        }
+    };
+    finish_run(
+        &problem,
+        &manifest,
+        inv,
+        Ended {
+            best_x,
+            best_cost,
+            evaluations,
+            generations,
+            wall_s,
+            reason,
+            interrupted,
+        },
+        threads,
+        load0,
+    )
+}
+
+/// How a search ended, before its result files are written.
+struct Ended {
+    best_x: Option<Vec<f64>>,
+    best_cost: f64,
+    evaluations: u64,
+    generations: u64,
+    wall_s: f64,
+    reason: String,
+    interrupted: bool,
+}
+
+/// The solver and state of the last generation's checkpoint, after an interrupt inside a
+/// generation.
+fn saved_at_interrupt<S, I>(cp: &RunCheckpoint, out: &Path) -> Result<(S, I), OptimiseError>
+where
+    S: Serialize + serde::de::DeserializeOwned,
+    I: Serialize + serde::de::DeserializeOwned + ClearTermination,
+{
+    if !cp.exists() {
+        return Err(OptimiseError::Interrupted(format!(
+            "before the first generation finished: nothing was saved to resume; delete {} \
+             and start again",
+            out.display()
+        )));
+    }
+    cp.load_for_resume()
+}
+
+/// Writes best.json and summary.json of a finished or interrupted search.
+fn finish_run(
+    problem: &WalkProblem,
+    manifest: &Manifest,
+    inv: &Invocation,
+    end: Ended,
+    threads: usize,
+    load0: Option<f64>,
+) -> Result<RunSummary, OptimiseError> {
+    let spec = &manifest.spec;
+    let Ended {
+        best_x,
+        best_cost,
+        evaluations,
+        generations,
+        wall_s,
+        reason,
+        interrupted,
+    } = end;
     let best_x = best_x.ok_or_else(|| OptimiseError::Run("no best point".into()))?;
-    let report = finish(&problem, &best_x)?;
+    let report = finish(problem, &best_x)?;
     let params = problem.decode(&best_x)?;
     let mut params = params;
     params.notes = Some(format!(
@@ -672,6 +921,33 @@ pub fn run_search<S: ProgressSink + 'static>(
 
 /// The observer's error when the caller's stop flag is set.
 const STOPPED: &str = "stopped by the caller";
+
+/// Truncates a JSON-lines file to its last whole line (one ending in `\n`); returns the
+/// number of bytes removed (0 when the file ends with a whole line, is empty or absent).
+///
+/// # Errors
+/// [`OptimiseError::Io`] if the file exists but cannot be read or truncated.
+pub fn repair_progress_log(path: &Path) -> Result<u64, OptimiseError> {
+    let io = |source| OptimiseError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(io(e)),
+    };
+    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if keep == bytes.len() {
+        return Ok(0);
+    }
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io)?;
+    file.set_len(keep as u64).map_err(io)?;
+    Ok((bytes.len() - keep) as u64)
+}
 
 /// Evaluate the best point again and correlate its angles with Winter's.
 fn finish(
@@ -713,6 +989,13 @@ fn new_run_id(spec: &RunSpec) -> String {
     format!("{solver}-s{}-{secs}-{}", spec.seed, std::process::id())
 }
 
+/// SHA-256 of a run's definition (its JSON), sealed into its checkpoint.
+fn settings_sha256(spec: &RunSpec) -> Result<String, OptimiseError> {
+    let json = serde_json::to_string(spec)
+        .map_err(|e| OptimiseError::Run(format!("serialising the run's settings: {e}")))?;
+    Ok(crate::checkpoint::sha256_hex(json.as_bytes()))
+}
+
 /// 1-minute load average from /proc/loadavg (Linux), if readable.
 pub fn load_average() -> Option<f64> {
     std::fs::read_to_string("/proc/loadavg")
@@ -744,6 +1027,25 @@ fn write_json<T: Serialize>(p: &Path, v: &T) -> Result<(), OptimiseError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn repair_progress_log_keeps_whole_lines_only() {
+        let dir = std::env::temp_dir().join(format!("metab-repair-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("progress.jsonl");
+        assert_eq!(repair_progress_log(&p).unwrap(), 0); // absent
+        std::fs::write(&p, "{\"a\":1}\n{\"a\":2}\n{\"a\"").unwrap();
+        assert_eq!(repair_progress_log(&p).unwrap(), 4);
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap(),
+            "{\"a\":1}\n{\"a\":2}\n"
+        );
+        assert_eq!(repair_progress_log(&p).unwrap(), 0);
+        std::fs::write(&p, "{\"a").unwrap();
+        assert_eq!(repair_progress_log(&p).unwrap(), 3);
+        assert_eq!(std::fs::read(&p).unwrap(), b"");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn run_json_without_model_files_parses_as_the_shipped_model() {

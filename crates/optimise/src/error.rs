@@ -30,6 +30,10 @@ pub enum OptimiseError {
         /// Upper bound.
         upper: f64,
     },
+    /// Step parameters lie outside the problem's ranges; the message names the setting
+    /// (e.g. `step_duration_range_s`).
+    #[error("{0}")]
+    OutsideRanges(String),
     /// The covariance matrix became numerically unusable (non-finite entries).
     #[error("CMA-ES covariance matrix is not finite (generation {generation})")]
     NumericalBreakdown {
@@ -42,6 +46,16 @@ pub enum OptimiseError {
     /// The walking problem could not be set up.
     #[error("walking problem: {0}")]
     Problem(String),
+    /// Another process holds the output directory's lock.
+    #[error(
+        "{dir} is in use by another optimiser{holder}: wait for it to finish, or choose another --out"
+    )]
+    Locked {
+        /// The output directory.
+        dir: String,
+        /// " (pid N)" when known, else empty.
+        holder: String,
+    },
     /// File input/output.
     #[error("{path}: {source}")]
     Io {
@@ -55,6 +69,9 @@ pub enum OptimiseError {
     /// checkpoint holds the last finished generation.
     #[error("stopped before the end of the search (resumable from its checkpoint)")]
     Stopped,
+    /// SIGINT/SIGTERM arrived before anything could be saved to resume from.
+    #[error("interrupted (SIGINT/SIGTERM) {0}")]
+    Interrupted(String),
     /// An error raised inside argmin's executor or the cost function.
     #[error("optimisation run failed: {0}")]
     Run(String),

@@ -272,6 +272,14 @@ impl Default for WalkSettings {
     }
 }
 
+/// The smallest [`WalkSettings::speed_tolerance_m_per_s`], m/s (smaller makes the speed
+/// term's square overflow for any step off the target).
+pub const MIN_SPEED_TOLERANCE: f64 = 1e-4;
+/// The largest [`WalkSettings::speed_tolerance_m_per_s`], m/s.
+pub const MAX_SPEED_TOLERANCE: f64 = 5.0;
+/// The largest cost weight (the default GRF weight is 100).
+pub const MAX_WEIGHT: f64 = 1e6;
+
 impl WalkSettings {
     /// Checks the values.
     pub fn validate(&self) -> Result<(), OptimiseError> {
@@ -282,8 +290,12 @@ impl WalkSettings {
                 self.target_speed_m_per_s
             ));
         }
-        if !(self.speed_tolerance_m_per_s > 0.0 && self.speed_tolerance_m_per_s.is_finite()) {
-            return bad("speed tolerance must be positive".into());
+        let tol = self.speed_tolerance_m_per_s;
+        if !(MIN_SPEED_TOLERANCE..=MAX_SPEED_TOLERANCE).contains(&tol) {
+            return bad(format!(
+                "speed_tolerance_m_per_s must be in [{MIN_SPEED_TOLERANCE}, \
+                 {MAX_SPEED_TOLERANCE}] m/s, got {tol:e}"
+            ));
         }
         let [lo, hi] = self.step_duration_range_s;
         if !(lo > 0.05 && hi > lo && hi < 3.0) {
@@ -327,19 +339,21 @@ impl WalkSettings {
                 self.grf_limit_bw
             ));
         }
-        if [
-            w.periodicity,
-            w.speed,
-            w.cot,
-            w.borrowed,
-            w.touchdown,
-            w.slip,
-            w.grf,
-        ]
-        .iter()
-        .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return bad("cost weights must be finite and >= 0".into());
+        for (name, v) in [
+            ("periodicity", w.periodicity),
+            ("speed", w.speed),
+            ("cot", w.cot),
+            ("borrowed", w.borrowed),
+            ("touchdown", w.touchdown),
+            ("slip", w.slip),
+            ("grf", w.grf),
+        ] {
+            if !(0.0..=MAX_WEIGHT).contains(&v) {
+                return bad(format!(
+                    "weights.{name} must be in [0, {MAX_WEIGHT:e}], got {v:e} (larger weights \
+                     overflow the cost of every step to the same value)"
+                ));
+            }
         }
         if !(0.0..=1.0).contains(&self.stim_floor) {
             return bad("stim floor must be in [0, 1]".into());
@@ -661,25 +675,84 @@ impl WalkProblem {
             }
         }
         if let Some(i) = u.iter().position(|v| !(0.0..=1.0).contains(v)) {
-            return Err(OptimiseError::OutOfBounds {
-                index: i,
-                value: u[i],
-                lower: 0.0,
-                upper: 1.0,
-            });
+            return Err(OptimiseError::OutsideRanges(
+                self.outside_ranges(i, u[i], t, drop),
+            ));
         }
         Ok(u)
     }
 
+    /// What a unit-box coordinate `i` = `value` outside `[0, 1]` means in the settings'
+    /// terms (issue #17, item 10: the error spoke of "coordinate 0 = 7.5").
+    fn outside_ranges(&self, i: usize, value: f64, step_s: f64, drop_m: f64) -> String {
+        let st = &self.settings;
+        if i == IDX_STEP {
+            let [lo, hi] = st.step_duration_range_s;
+            format!("step duration {step_s} s is outside step_duration_range_s [{lo}, {hi}]")
+        } else if i == IDX_HIP_DROP {
+            let [d0, d1] = st.hip_drop_range_m;
+            format!(
+                "hip drop {drop_m:.4} m (hip height below the one that puts the feet on the \
+                 ground) is outside hip_drop_range_m [{d0}, {d1}]"
+            )
+        } else if (IDX_QVEL..IDX_QPOS).contains(&i) {
+            let j = i - IDX_QVEL;
+            let h = st.qvel_half_range[j];
+            format!(
+                "initial velocity of coordinate {j} is outside Winter's {:.4} ± qvel_half_range[{j}] ({h})",
+                self.base_qvel[j]
+            )
+        } else if (IDX_QPOS..IDX_HIP_DROP).contains(&i) {
+            let k = i - IDX_QPOS;
+            let h = st.qpos_half_range[k];
+            format!(
+                "initial posture angle {k} (qpos[{}]) is outside Winter's {:.4} ± qpos_half_range[{k}] ({h})",
+                k + 2,
+                self.base_qpos[k + 2]
+            )
+        } else if (IDX_MUSCLES..N_PARAMS).contains(&i) {
+            let m = (i - IDX_MUSCLES) / PER_MUSCLE;
+            let k = (i - IDX_MUSCLES) % PER_MUSCLE;
+            let what = if k < 4 {
+                format!("switch time {k} (as a fraction of the time left in the step)")
+            } else {
+                format!("amplitude {}", k - 4)
+            };
+            format!(
+                "muscle {}: {what} = {value} is outside [0, 1]",
+                muscle_name(m)
+            )
+        } else {
+            format!("parameter {i} = {value} is outside [0, 1]")
+        }
+    }
+
     /// The EMG-timed starting point: step duration `step_s`, Winter's initial velocities,
     /// `high` in each muscle's Perry window and `low` elsewhere (see [`crate::emg`]).
+    ///
+    /// The start adapts to the settings (issue #17, item 10): a `step_s` outside
+    /// `step_duration_range_s` is moved to the range's nearer end, and the hip height is set
+    /// so that its drop lies inside `hip_drop_range_m` (Winter's when it does already).
     pub fn emg_start(&self, step_s: f64, low: f64, high: f64) -> Result<Vec<f64>, OptimiseError> {
+        let [lo, hi] = self.settings.step_duration_range_s;
+        let step_s = if step_s.is_finite() {
+            step_s.clamp(lo, hi)
+        } else {
+            step_s // refused by emg_excitations
+        };
         let ex = emg_excitations(step_s, low, high)?;
+        let mut qpos = self.base_qpos;
+        let ground = self.ground_hip_height(&qpos)?;
+        let [d0, d1] = self.settings.hip_drop_range_m;
+        let drop = ground - qpos[1];
+        if !(d0..=d1).contains(&drop) {
+            qpos[1] = ground - drop.clamp(d0, d1);
+        }
         let p = StepParams {
             step_duration_s: step_s,
             stim_floor: self.settings.stim_floor,
             initial: InitialState {
-                qpos: Some(self.base_qpos),
+                qpos: Some(qpos),
                 qvel: Some(self.base_qvel),
                 speed_m_per_s: self.settings.target_speed_m_per_s,
             },
@@ -871,6 +944,9 @@ impl CostFunction for WalkProblem {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
+        if crate::interrupt::requested() {
+            return Err(Error::msg(crate::interrupt::MESSAGE));
+        }
         Ok(self.evaluate(u).cost)
     }
 
