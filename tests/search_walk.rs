@@ -29,10 +29,10 @@ fn stages_chain_through_init_and_a_finished_chain_is_kept() {
     let args = [
         "--out",
         out,
-        "--stages",
-        "2",
-        "--budget",
-        "36",
+        "--budgets",
+        "36,36",
+        "--step-time",
+        "0.55",
         "--seed",
         "3",
         "--threads",
@@ -46,9 +46,19 @@ fn stages_chain_through_init_and_a_finished_chain_is_kept() {
         json(&dir.join("stage1/best.json")),
         "stage 2 starts from stage 1's best"
     );
-    assert_eq!(stage2["spec"]["sigma0"], 0.05);
+    assert_eq!(stage2["spec"]["sigma0"], 0.1);
     assert_eq!(stage2["spec"]["seed"], 3);
-    assert!(json(&dir.join("stage1/run.json"))["spec"]["init"].is_null());
+    let stage1 = json(&dir.join("stage1/run.json"));
+    assert!(stage1["spec"]["init"].is_null());
+    // both stages prescribe the step time; the first tracks Winter, the second is the CoT
+    for run in [&stage1, &stage2] {
+        let range = &run["spec"]["settings"]["step_duration_range_s"];
+        assert_eq!(range, &serde_json::json!([0.55, 0.552]), "{range}");
+    }
+    assert_eq!(stage1["spec"]["settings"]["objective"], "track_winter");
+    assert_eq!(stage2["spec"]["settings"]["objective"], "cot");
+    // a step made on the calibrated muscles says so
+    assert_eq!(json(&dir.join("stage2/best.json"))["muscles"], "calibrated");
     // the same command again keeps both stages as they are
     let best = std::fs::read(dir.join("stage2/best.json")).unwrap();
     let (code, stdout, err) = search_walk(&args);
@@ -63,13 +73,12 @@ fn bad_arguments_are_clear_errors() {
     for (args, says) in [
         (&["--bogus"][..], "unknown argument '--bogus'"),
         (
-            &["--stages", "0"][..],
-            "--stages must be a whole number >= 1",
+            &["--budgets", "100"][..],
+            "--budgets takes two or three evaluation counts",
         ),
-        (
-            &["--stages", "two"][..],
-            "--stages must be a whole number >= 1",
-        ),
+        (&["--budgets", "1,two"][..], "budget 'two' is not a whole number"),
+        (&["--step-time", "fast"][..], "is not a number of seconds"),
+        (&["--step-time", "3"][..], "is outside 0.2-1.5 s"),
     ] {
         let (code, _, err) = search_walk(args);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -10,9 +10,12 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use metab_gait::{simulate, GaitModel, SimOptions, StepParams};
+use metab_gait::metrics::gait_metrics;
+use metab_gait::muscle_sets::MuscleSource;
+use metab_gait::params::RecordOptions;
+use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use metab_optimise::driver::{Budget, Manifest, RunSummary};
-use metab_optimise::{WalkProblem, WalkSettings};
+use metab_optimise::WalkProblem;
 
 type Error = Box<dyn std::error::Error>;
 
@@ -71,16 +74,23 @@ fn main() -> Result<(), Error> {
     let summary = summaries.last().expect("at least one run");
     let params = StepParams::from_path(run.join("best.json"))?;
     let staged = dirs.len() > 1;
+    let manifest: Manifest = read_json(&run.join("run.json"))?;
+    let settings = manifest.spec.settings.clone();
+    let budgets: Vec<String> = summaries
+        .iter()
+        .map(|s| match s.budget {
+            Budget::Evaluations(n) => n.to_string(),
+            Budget::Seconds(t) => format!("{t}s"),
+        })
+        .collect();
     let command = if staged {
         format!(
-            "scripts/search-walk --out {} --seed {} --stages {} --budget {} (each stage's command under stages)",
+            "scripts/search-walk --out {} --seed {} --step-time {:.2} --budgets {}{} (each stage's command under stages)",
             run_dir.display(),
             summaries[0].seed,
-            dirs.len(),
-            match summaries[0].budget {
-                Budget::Evaluations(n) => n.to_string(),
-                Budget::Seconds(t) => format!("{t}s"),
-            }
+            settings.step_duration_range_s[0],
+            budgets.join(","),
+            if dirs.len() > 2 { " --free" } else { "" },
         )
     } else {
         summary.command.clone()
@@ -98,9 +108,25 @@ fn main() -> Result<(), Error> {
             })
         })
         .collect();
-    let model = Arc::new(GaitModel::load_default()?);
+    // the step's own muscle set (best.json names it), the last stage's problem settings
+    let muscles = MuscleSource::parse(params.muscles.as_deref().unwrap_or("shipped")).load()?;
+    let model = Arc::new(GaitModel::load_matching_contact(
+        DEFAULT_MODEL_PATH,
+        &muscles,
+        GaitOptions::default(),
+        None,
+    )?);
     let o = simulate(&model, &params, &SimOptions::default())?;
-    let problem = WalkProblem::new(model.clone(), WalkSettings::default())?;
+    let recorded = simulate(
+        &model,
+        &params,
+        &SimOptions {
+            record: Some(RecordOptions::default()),
+            ..SimOptions::default()
+        },
+    )?;
+    let gait = gait_metrics(&model, params.step_duration_s, &recorded)?;
+    let problem = WalkProblem::new(model.clone(), settings.clone())?;
     let u = problem.encode(&params)?;
     let e = problem.evaluate(&u);
     let file_name = std::path::Path::new(&format!("{stem}.json"))
@@ -115,6 +141,8 @@ fn main() -> Result<(), Error> {
         "git_commit": git_head(),
         "solver": summary.solver,
         "seed": summary.seed,
+        "muscles": params.muscles.as_deref().unwrap_or("shipped"),
+        "settings": settings,
         "budget": summary.budget,
         "evaluations": summaries.iter().map(|s| s.evaluations).sum::<u64>(),
         "generations": summaries.iter().map(|s| s.generations).sum::<u64>(),
@@ -130,6 +158,7 @@ fn main() -> Result<(), Error> {
         "mechanical_energy_change_j": e.summary.as_ref().map(|s| s.mechanical_energy_change_j),
         "elastic_energy_change_j": e.summary.as_ref().map(|s| s.elastic_energy_change_j),
         "ground_energy_change_j": e.summary.as_ref().map(|s| s.ground_energy_change_j),
+        "gait": gait,
         "replay": {
             "step_duration_s": params.step_duration_s,
             "duration_s": o.duration_s,
