@@ -22,39 +22,11 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use metab_energy::{EnergyOptions, MUSCLE_DENSITY_KG_PER_M3, SPECIFIC_TENSION_PA};
+use metab_energy::EnergyOptions;
+pub use metab_mujoco_map::{ActuatorEntry, Defaults, EntryMass, VmaxBasis};
 use serde::{Deserialize, Serialize};
 
 use crate::error::AdapterError;
-
-/// How the energy model's velocity coefficients relate to a MuJoCo muscle's `vmax`.
-///
-/// MuJoCo's `<muscle>` force-velocity curve reaches zero force at a shortening speed of
-/// `vmax` optimal lengths per second (`V = vel / (L0·vmax) = −1`; default `vmax = 1.5`).
-/// UMB03's shortening-heat coefficients are defined relative to its own Hill model's
-/// maximal speed `ṼMAX_FT = BREL/AREL = 12 LCEOPT/s` (`ṼMAX_ST = ṼMAX_FT/2.5`):
-/// `αS_ST = 100/ṼMAX_ST`, `αS_FT = 153/ṼMAX_FT`, `αL = 4·αS_ST` W/kg per LCEOPT/s, so the
-/// slow-twitch heat reaches its 100 W/kg cap at ṼMAX_ST and the fast-twitch heat 153 W/kg
-/// at ṼMAX_FT.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum VmaxBasis {
-    /// `ṼMAX_FT` = the muscle's own MuJoCo `vmax` (`ṼMAX_ST = vmax/2.5`): heat depends on
-    /// speed relative to the speed at which *this* muscle's force vanishes, as UMB03 (and
-    /// UCHIDA16's "ṼMAX from the muscle model") intend. With MuJoCo's default vmax = 1.5
-    /// the shortening and lengthening heat coefficients are 12/1.5 = 8 times UMB03's per
-    /// L0/s. Default.
-    #[default]
-    MuscleModel,
-    /// `ṼMAX_FT` from the energy options (12 LCEOPT/s unless `[energy] vmax_ft` says
-    /// otherwise), ignoring MuJoCo's vmax: UMB03's coefficients per L0/s as published. A
-    /// default MuJoCo muscle never shortens faster than 1.5 L0/s, so it gets at most
-    /// 1.5/4.8 ≈ 31 % of the slow-twitch cap and 1.5/12 = 12.5 % of the fast-twitch
-    /// maximum: shortening and lengthening heat are 8 times smaller than with
-    /// [`VmaxBasis::MuscleModel`] for the same motion. Activation and maintenance heat,
-    /// work, and BHARGAVA04 (whose heat is force × velocity in m/s) do not depend on it.
-    Umb03,
-}
 
 /// `[adapter]` options.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -62,49 +34,6 @@ pub enum VmaxBasis {
 pub struct AdapterOptions {
     /// The velocity basis. Default [`VmaxBasis::MuscleModel`].
     pub vmax_basis: VmaxBasis,
-}
-
-/// `[defaults]`: used for muscles without an entry, and for the mass of entries that give
-/// neither `mass_kg` nor `specific_tension_pa`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Defaults {
-    /// Fast-twitch fibres, %. Default 50 (a mixed muscle).
-    pub ft_percent: f64,
-    /// Specific tension σ, Pa: mass = F0/σ·ρ·L0 (UMB03 Eqs. 5–6). Default 0.25 MPa.
-    pub specific_tension_pa: f64,
-    /// Muscle density ρ, kg/m³. Default 1059.7.
-    pub density_kg_per_m3: f64,
-}
-
-impl Default for Defaults {
-    fn default() -> Self {
-        Defaults {
-            ft_percent: 50.0,
-            specific_tension_pa: SPECIFIC_TENSION_PA,
-            density_kg_per_m3: MUSCLE_DENSITY_KG_PER_M3,
-        }
-    }
-}
-
-/// How an entry gives the muscle's mass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum EntryMass {
-    /// The mass, kg.
-    Kg(f64),
-    /// From F0 and L0 with this specific tension, Pa (and the default density).
-    SpecificTension(f64),
-    /// From F0 and L0 with `[defaults]`.
-    Default,
-}
-
-/// One `[actuators.NAME]` entry, checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ActuatorEntry {
-    /// Fast-twitch fibres, % (0–100).
-    pub ft_percent: f64,
-    /// The mass.
-    pub mass: EntryMass,
 }
 
 /// The serialised form of an entry (every field optional, so a missing one is reported

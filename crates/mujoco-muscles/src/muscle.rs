@@ -1,5 +1,8 @@
 //! One MuJoCo `<muscle>` actuator seen as a UMB03 muscle: its fibre geometry from MuJoCo's
-//! gain parameters, and the energy model's state from `mjData` each step.
+//! gain parameters, and the energy model's state from `mjData` each step. The formulas are
+//! engine-independent and live in [`metab_mujoco_map`] (shared with the MuJoCo 3.x
+//! plugin); this module reads them from MuJoCo 2.2 through `mujoco22`, with
+//! [`CurveVersion::Mujoco222`].
 //!
 //! MuJoCo 2.2.2's muscle (`mju_muscleGain`, `engine_util_misc.c`) has a rigid tendon and
 //! maps the actuator's `lengthrange` onto the normalised fibre-length `range`
@@ -23,13 +26,14 @@
 //!
 //! The mass, when not given, is UMB03's `m = F0/σ·ρ·L0` (Eqs. 5–6) with LCEOPT = L0.
 
-use mujoco22::{Model, GAIN_PARAMS};
+use mujoco22::Model;
 
-use metab_energy::{
-    EnergyOptions, EnergyParams, EnergyRates, MuscleEnergy, MuscleMass, MuscleState,
-};
+pub use metab_mujoco_map::{force_length_2_2_2, passive_2_2_2, MuscleSample};
+use metab_mujoco_map::{ActuatorParams, BadInput, CurveVersion, MapError, MappedMuscle};
 
-use crate::config::{ActuatorEntry, Defaults, EntryMass, VmaxBasis};
+use metab_energy::EnergyOptions;
+
+use crate::config::{ActuatorEntry, Defaults, VmaxBasis};
 use crate::error::AdapterError;
 
 /// A MuJoCo `<muscle>` actuator, compiled for the energy model.
@@ -55,80 +59,18 @@ pub struct MuscleActuator {
     pub vmax_ft: f64,
     /// Whether the fibre type and mass came from defaults (no entry in the file).
     pub defaulted: bool,
-    lengthrange: [f64; 2],
-    range0: f64,
-    bias_range0: f64,
-    bias_l0: f64,
-    f0_bias: f64,
-    acc0: f64,
-    gainprm: [f64; GAIN_PARAMS],
-    biasprm: [f64; GAIN_PARAMS],
     /// What each step needs, packed together.
     pub(crate) hot: Hot,
 }
 
-/// The per-step data of one muscle, kept compact (a few cache lines) because a MuJoCo
-/// step evicts it from L1 between evaluations.
+/// The per-step data of one muscle: its indices in mjData and the engine-independent
+/// mapping.
 #[derive(Debug, Clone)]
 pub(crate) struct Hot {
     pub(crate) id: usize,
     pub(crate) act_index: usize,
-    lr0: f64,
-    range0: f64,
-    inv_l0: f64,
-    l0: f64,
-    f0: f64,
     pub(crate) mass_kg: f64,
-    curve: Curve,
-    /// `Some` when the bias parameters differ from the gain parameters (never for a
-    /// `<muscle>`, whose compiler copies them): MuJoCo's own bias is called then.
-    bias: Option<Box<BiasCall>>,
-    energy: MuscleEnergy,
-}
-
-/// What `mju_muscleBias` needs, for actuators whose bias parameters differ.
-#[derive(Debug, Clone)]
-struct BiasCall {
-    lengthrange: [f64; 2],
-    acc0: f64,
-    prm: [f64; GAIN_PARAMS],
-}
-
-/// A non-finite input of [`Hot::sample_into`]: the mjData field and its value.
-pub(crate) struct BadInput(pub(crate) &'static str, pub(crate) f64);
-
-/// One muscle's state and energy rates at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MuscleSample {
-    /// The energy model's input (STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO).
-    pub state: MuscleState,
-    /// Energy-rate breakdown, W/kg of muscle.
-    pub rates: EnergyRates,
-    /// Total metabolic power of the muscle, W.
-    pub power_w: f64,
-    /// Whether FISO or FCE was clamped because MuJoCo 2.2.2's force-length curve is
-    /// negative here (L below `lmin`).
-    pub clamped: bool,
-}
-
-impl Default for MuscleSample {
-    /// A resting muscle at optimal length 1 (a placeholder before the first step).
-    fn default() -> Self {
-        MuscleSample {
-            state: MuscleState {
-                stim: 0.0,
-                act: 0.0,
-                lce: 1.0,
-                lce_opt: 1.0,
-                vce: 0.0,
-                fce: 0.0,
-                fiso: 1.0,
-            },
-            rates: EnergyRates::default(),
-            power_w: 0.0,
-            clamped: false,
-        }
-    }
+    map: MappedMuscle,
 }
 
 /// MuJoCo's description of an actuator's kinds, for messages.
@@ -156,135 +98,71 @@ impl MuscleActuator {
         let name = model
             .name(mujoco22::ObjKind::Actuator, id)
             .map_or_else(|| format!("#{id}"), str::to_owned);
-        let field = |field: &'static str, problem: String| AdapterError::Field {
-            actuator: name.clone(),
-            field,
-            problem,
+        let params = ActuatorParams {
+            gainprm: model.actuator_gainprm(id)?,
+            biasprm: model.actuator_biasprm(id)?,
+            lengthrange: model.actuator_lengthrange(id)?,
+            acc0: model.actuator_acc0(id)?,
         };
-        let gainprm = model.actuator_gainprm(id)?;
-        let biasprm = model.actuator_biasprm(id)?;
-        let lengthrange = model.actuator_lengthrange(id)?;
-        let acc0 = model.actuator_acc0(id)?;
         let act_index = model
             .actuator_act_index(id)?
-            .ok_or_else(|| field("act", "has no activation state in this model".into()))?;
-        let (range0, range1) = (gainprm[0], gainprm[1]);
-        if !(range1 - range0).is_finite() || range1 <= range0 {
-            return Err(field(
-                "range",
-                format!("[{range0}, {range1}] is empty: L0 is undefined"),
-            ));
-        }
-        let width = lengthrange[1] - lengthrange[0];
-        if !width.is_finite() || width <= 0.0 {
-            return Err(field(
-                "lengthrange",
-                format!(
-                    "[{}, {}] is empty: MuJoCo found no length range (set lengthrange or \
-                     the joint/tendon ranges in the MJCF)",
-                    lengthrange[0], lengthrange[1]
-                ),
-            ));
-        }
-        let l0 = width / (range1 - range0);
-        let f0 = if gainprm[2] < 0.0 {
-            gainprm[3] / acc0.max(MJ_MINVAL)
-        } else {
-            gainprm[2]
-        };
-        if !f0.is_finite() || f0 <= 0.0 {
-            return Err(field("force", format!("peak force F0 = {f0} N is not > 0")));
-        }
-        let bias_width = biasprm[1] - biasprm[0];
-        let bias_l0 = width / bias_width.max(MJ_MINVAL);
-        let f0_bias = if biasprm[2] < 0.0 {
-            biasprm[3] / acc0.max(MJ_MINVAL)
-        } else {
-            biasprm[2]
-        };
-        let vmax = gainprm[6];
-        if !vmax.is_finite() || vmax <= 0.0 {
-            return Err(field("vmax", format!("= {vmax} must be > 0")));
-        }
-
-        let (ft_percent, mass) = match entry {
-            Some(e) => (
-                e.ft_percent,
-                match e.mass {
-                    EntryMass::Kg(m) => MuscleMass::Kg(m),
-                    EntryMass::SpecificTension(s) => MuscleMass::FromFmax {
-                        fmax_n: f0,
-                        lce_opt_m: l0,
-                        specific_tension_pa: s,
-                        density_kg_per_m3: defaults.density_kg_per_m3,
-                    },
-                    EntryMass::Default => from_defaults(f0, l0, defaults),
-                },
-            ),
-            None => (defaults.ft_percent, from_defaults(f0, l0, defaults)),
-        };
-        let energy_error = |source| AdapterError::Energy {
-            actuator: name.clone(),
-            source,
-        };
-        let params = EnergyParams::new(ft_percent, mass)
-            .and_then(|p| p.with_fmax_n(f0))
-            .map_err(energy_error)?;
-        let opts = match basis {
-            VmaxBasis::MuscleModel => EnergyOptions {
-                vmax_ft: vmax,
-                ..*energy
+            .ok_or_else(|| AdapterError::Field {
+                actuator: name.clone(),
+                field: "act",
+                problem: "has no activation state in this model".into(),
+            })?;
+        let map = MappedMuscle::new(
+            &params,
+            entry,
+            defaults,
+            energy,
+            basis,
+            CurveVersion::Mujoco222,
+        )
+        .map_err(|e| match e {
+            MapError::Field { field, problem } => AdapterError::Field {
+                actuator: name.clone(),
+                field,
+                problem,
             },
-            VmaxBasis::Umb03 => *energy,
-        };
-        let compiled = MuscleEnergy::new(&params, &opts).map_err(energy_error)?;
-        let same_params = gainprm[..9] == biasprm[..9];
-        let hot = Hot {
-            id,
-            act_index,
-            lr0: lengthrange[0],
-            range0,
-            inv_l0: 1.0 / l0,
-            l0,
-            f0,
-            mass_kg: params.mass_kg(),
-            curve: Curve::new(gainprm[4], gainprm[5], biasprm[7]),
-            bias: (!same_params).then(|| {
-                Box::new(BiasCall {
-                    lengthrange,
-                    acc0,
-                    prm: biasprm,
-                })
-            }),
-            energy: compiled,
-        };
+            MapError::Energy(source) => AdapterError::Energy {
+                actuator: name.clone(),
+                source,
+            },
+            other => AdapterError::Config {
+                origin: name.clone(),
+                message: other.to_string(),
+            },
+        })?;
         Ok(MuscleActuator {
             id,
             act_index,
-            l0,
-            f0,
-            vmax,
-            ft_percent,
-            mass_kg: params.mass_kg(),
-            vmax_ft: opts.vmax_ft,
+            l0: map.l0,
+            f0: map.f0,
+            vmax: map.vmax,
+            ft_percent: map.ft_percent,
+            mass_kg: map.mass_kg,
+            vmax_ft: map.vmax_ft,
             defaulted: entry.is_none(),
-            lengthrange,
-            range0,
-            bias_range0: biasprm[0],
-            bias_l0,
-            f0_bias,
-            acc0,
-            gainprm,
-            biasprm,
-            hot,
+            hot: Hot {
+                id,
+                act_index,
+                mass_kg: map.mass_kg,
+                map,
+            },
             name,
         })
+    }
+
+    /// The engine-independent mapping of this muscle.
+    pub fn mapping(&self) -> &MappedMuscle {
+        &self.hot.map
     }
 
     /// Normalised fibre length L from the actuator length (MuJoCo's formula).
     #[inline]
     pub fn normalised_length(&self, actuator_length: f64) -> f64 {
-        self.range0 + (actuator_length - self.lengthrange[0]) / self.l0
+        self.hot.map.normalised_length(actuator_length)
     }
 
     /// MuJoCo's force-length value FL at an actuator length, unclamped: MuJoCo 2.2.2's
@@ -292,50 +170,38 @@ impl MuscleActuator {
     /// −F0, as the tests check against the library).
     #[inline]
     pub fn force_length(&self, actuator_length: f64) -> f64 {
-        self.hot
-            .curve
-            .force_length(self.normalised_length(actuator_length))
+        self.hot.map.force_length(actuator_length)
     }
 
     /// MuJoCo's passive force at an actuator length (≤ 0, actuator force units):
     /// MuJoCo 2.2.2's curve ([`passive_2_2_2`], equal to `mju_muscleBias`).
     #[inline]
     pub fn passive_force(&self, actuator_length: f64) -> f64 {
-        -self.f0_bias
-            * passive_2_2_2(
-                self.normalised_length_bias(actuator_length),
-                self.biasprm[5],
-                self.biasprm[7],
-            )
+        self.hot.map.passive_force(actuator_length)
     }
 
     /// The actuator length at normalised fibre length `l` (the inverse of
     /// [`MuscleActuator::normalised_length`]).
     pub fn actuator_length_at(&self, l: f64) -> f64 {
-        self.lengthrange[0] + (l - self.range0) * self.l0
+        self.hot.map.actuator_length_at(l)
     }
 
     /// `mju_muscleGain` itself at an actuator length and velocity (for checks).
     pub fn mujoco_gain(&self, actuator_length: f64, actuator_velocity: f64) -> f64 {
+        let p = &self.hot.map.params;
         mujoco22::muscle_gain(
             actuator_length,
             actuator_velocity,
-            self.lengthrange,
-            self.acc0,
-            &self.gainprm,
+            p.lengthrange,
+            p.acc0,
+            &p.gainprm,
         )
     }
 
     /// `mju_muscleBias` itself at an actuator length (for checks).
     pub fn mujoco_bias(&self, actuator_length: f64) -> f64 {
-        mujoco22::muscle_bias(actuator_length, self.lengthrange, self.acc0, &self.biasprm)
-    }
-
-    /// Normalised length from the bias parameters (a `<muscle>` repeats its gain
-    /// parameters there, but MuJoCo's bias reads its own copy).
-    #[inline]
-    fn normalised_length_bias(&self, actuator_length: f64) -> f64 {
-        self.bias_range0 + (actuator_length - self.lengthrange[0]) / self.bias_l0
+        let p = &self.hot.map.params;
+        mujoco22::muscle_bias(actuator_length, p.lengthrange, p.acc0, &p.biasprm)
     }
 
     /// The energy model's state and rates from the actuator's quantities (the same as
@@ -373,7 +239,9 @@ impl MuscleActuator {
 
 impl Hot {
     /// The sample from the actuator's quantities, into `out`; `Err` names a non-finite
-    /// input (`out` untouched).
+    /// input (`out` untouched). Where the bias parameters differ from the gain
+    /// parameters (never for a `<muscle>`), the passive force is MuJoCo's own
+    /// `mju_muscleBias`.
     #[inline]
     pub(crate) fn sample_into(
         &self,
@@ -384,165 +252,14 @@ impl Hot {
         force: f64,
         out: &mut MuscleSample,
     ) -> Result<(), BadInput> {
-        if !(ctrl + act + length + velocity + force).is_finite() {
-            for (field, value) in [
-                ("ctrl", ctrl),
-                ("act", act),
-                ("actuator_length", length),
-                ("actuator_velocity", velocity),
-                ("actuator_force", force),
-            ] {
-                if !value.is_finite() {
-                    return Err(BadInput(field, value));
-                }
-            }
-        }
-        let l = self.range0 + (length - self.lr0) * self.inv_l0;
-        let fl = self.curve.force_length(l);
-        let passive = match &self.bias {
-            None => -self.f0 * self.curve.passive(l),
-            Some(b) => mujoco22::muscle_bias(length, b.lengthrange, b.acc0, &b.prm),
-        };
-        let fce = passive - force;
-        // (A few ULPs below 0 at zero activation is rounding, not MuJoCo's negative FL.)
-        let clamped = fl < 0.0 || fce < -1e-9 * self.f0;
-        let state = MuscleState {
-            stim: ctrl.clamp(0.0, 1.0),
-            act: act.clamp(0.0, 1.0),
-            lce: l * self.l0,
-            lce_opt: self.l0,
-            vce: velocity,
-            fce: fce.max(0.0),
-            fiso: fl.clamp(0.0, 1.0),
-        };
-        let rates = self.energy.rates(&state);
-        *out = MuscleSample {
-            state,
-            rates,
-            power_w: rates.total * self.mass_kg,
-            clamped,
-        };
-        Ok(())
-    }
-}
-
-fn from_defaults(f0: f64, l0: f64, d: &Defaults) -> MuscleMass {
-    MuscleMass::FromFmax {
-        fmax_n: f0,
-        lce_opt_m: l0,
-        specific_tension_pa: d.specific_tension_pa,
-        density_kg_per_m3: d.density_kg_per_m3,
-    }
-}
-
-/// MuJoCo 2.2.2's force-length and passive curves of one muscle with their divisors
-/// inverted once ([`force_length_2_2_2`], [`passive_2_2_2`] to within rounding).
-#[derive(Debug, Clone, Copy)]
-struct Curve {
-    lmin: f64,
-    lmax: f64,
-    a: f64,
-    b: f64,
-    inv_a_lmin: f64,
-    inv_1_a: f64,
-    inv_b_1: f64,
-    inv_lmax_b: f64,
-    fpmax: f64,
-}
-
-impl Curve {
-    fn new(lmin: f64, lmax: f64, fpmax: f64) -> Self {
-        let a = 0.5 * (lmin + 1.0);
-        let b = 0.5 * (1.0 + lmax);
-        Curve {
-            lmin,
-            lmax,
-            a,
-            b,
-            inv_a_lmin: 1.0 / (a - lmin).max(MJ_MINVAL),
-            inv_1_a: 1.0 / (1.0 - a).max(MJ_MINVAL),
-            inv_b_1: 1.0 / (b - 1.0).max(MJ_MINVAL),
-            inv_lmax_b: 1.0 / (lmax - b).max(MJ_MINVAL),
-            fpmax,
-        }
-    }
-
-    #[inline]
-    fn force_length(&self, l: f64) -> f64 {
-        if l >= self.lmin && l <= self.a {
-            let x = (l - self.lmin) * self.inv_a_lmin;
-            0.5 * x * x
-        } else if l <= 1.0 {
-            let x = (1.0 - l) * self.inv_1_a;
-            1.0 - 0.5 * x * x
-        } else if l <= self.b {
-            let x = (l - 1.0) * self.inv_b_1;
-            1.0 - 0.5 * x * x
-        } else if l <= self.lmax {
-            let x = (self.lmax - l) * self.inv_lmax_b;
-            0.5 * x * x
+        if self.map.bias_differs() {
+            let p = &self.map.params;
+            let passive = mujoco22::muscle_bias(length, p.lengthrange, p.acc0, &p.biasprm);
+            self.map
+                .sample_with_passive(ctrl, act, length, velocity, force, passive, out)
         } else {
-            0.0
+            self.map
+                .sample_into(ctrl, act, length, velocity, force, out)
         }
-    }
-
-    #[inline]
-    fn passive(&self, l: f64) -> f64 {
-        if l <= 1.0 {
-            0.0
-        } else if l <= self.b {
-            let x = (l - 1.0) * self.inv_b_1;
-            self.fpmax * 0.5 * x * x
-        } else {
-            let x = (l - self.b) * self.inv_b_1;
-            self.fpmax * (0.5 + x)
-        }
-    }
-}
-
-/// MuJoCo's `mjMINVAL` (1e-15), the floor it puts under divisors.
-const MJ_MINVAL: f64 = 1e-15;
-
-/// MuJoCo 2.2.2's muscle force-length curve FL(L) (`mju_muscleGain`, `engine_util_misc.c`
-/// at tag 2.2.2): half-quadratics through 0 at `lmin`, 1 at L = 1 and 0 at `lmax`, with
-/// joins at `a = (lmin + 1)/2` and `b = (1 + lmax)/2`.
-///
-/// As in 2.2.2, the first branch tests `lmin ≤ L ≤ a` and the second any `L ≤ 1`, so below
-/// `lmin` the curve continues as `1 − ½·((1 − L)/(1 − a))²` and goes negative; above
-/// `lmax` it is 0.
-#[inline]
-pub fn force_length_2_2_2(l: f64, lmin: f64, lmax: f64) -> f64 {
-    let a = 0.5 * (lmin + 1.0);
-    let b = 0.5 * (1.0 + lmax);
-    if l >= lmin && l <= a {
-        let x = (l - lmin) / (a - lmin).max(MJ_MINVAL);
-        0.5 * x * x
-    } else if l <= 1.0 {
-        let x = (1.0 - l) / (1.0 - a).max(MJ_MINVAL);
-        1.0 - 0.5 * x * x
-    } else if l <= b {
-        let x = (l - 1.0) / (b - 1.0).max(MJ_MINVAL);
-        1.0 - 0.5 * x * x
-    } else if l <= lmax {
-        let x = (lmax - l) / (lmax - b).max(MJ_MINVAL);
-        0.5 * x * x
-    } else {
-        0.0
-    }
-}
-
-/// MuJoCo 2.2.2's passive muscle force over `F0` (`mju_muscleBias`): 0 up to L = 1, then a
-/// half-quadratic to `fpmax/2` at `b = (1 + lmax)/2`, linear beyond.
-#[inline]
-pub fn passive_2_2_2(l: f64, lmax: f64, fpmax: f64) -> f64 {
-    let b = 0.5 * (1.0 + lmax);
-    if l <= 1.0 {
-        0.0
-    } else if l <= b {
-        let x = (l - 1.0) / (b - 1.0).max(MJ_MINVAL);
-        fpmax * 0.5 * x * x
-    } else {
-        let x = (l - b) / (b - 1.0).max(MJ_MINVAL);
-        fpmax * (0.5 + x)
     }
 }

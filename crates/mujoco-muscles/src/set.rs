@@ -7,7 +7,8 @@ use serde::Serialize;
 
 use crate::config::MuscleFile;
 use crate::error::AdapterError;
-use crate::muscle::{kinds_text, BadInput, Hot, MuscleActuator, MuscleSample};
+use crate::muscle::{kinds_text, Hot, MuscleActuator, MuscleSample};
+use metab_mujoco_map::BadInput;
 
 /// The `<muscle>` actuators of a model, compiled for the energy model.
 #[derive(Debug, Clone)]
