@@ -1,0 +1,355 @@
+//! One plugin instance compiled for a model, and its per-step evaluation (pure Rust on
+//! slices of `mjData`'s arrays).
+
+use metab_mujoco_map::{
+    ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MapError, MappedMuscle,
+    MuscleSample,
+};
+
+use crate::config::{Config, ConfigError};
+
+/// What the plugin reads of one actuator in `mjModel`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActuatorView {
+    /// Name (`#id` when unnamed).
+    pub name: String,
+    /// Muscle dynamics and muscle gain.
+    pub muscle: bool,
+    /// The bias: `Some(true)` muscle bias, `Some(false)` no bias, `None` another bias
+    /// (not measured).
+    pub muscle_bias: Option<bool>,
+    /// Index of its (last) activation in `mjData.act`, if it has one.
+    pub act_adr: Option<usize>,
+    /// Its gain, bias and geometry.
+    pub params: ActuatorParams,
+}
+
+/// How a muscle's passive force is known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Passive {
+    /// MuJoCo's muscle bias (worked out by the mapping).
+    Muscle,
+    /// No bias: `actuator_force` is all active.
+    None,
+}
+
+#[derive(Debug, Clone)]
+struct Muscle {
+    id: usize,
+    act_adr: usize,
+    passive: Passive,
+    map: MappedMuscle,
+}
+
+/// The layout of the sensor's output, `1 + n + 4·terms + energy` values: whole-body power
+/// (W), each measured actuator's power (W, actuator order), optionally the four terms
+/// (activation, maintenance, shortening/lengthening heat, CE work; W over all muscles),
+/// optionally the integrated whole-body energy (J, plugin state).
+#[derive(Debug, Clone)]
+pub struct Instance {
+    muscles: Vec<Muscle>,
+    names: Vec<String>,
+    basal_w: f64,
+    terms: bool,
+    energy_out: bool,
+    /// Actuators not measured, for the load-time warning.
+    pub ignored: Vec<String>,
+}
+
+fn map_error(attribute: &'static str, actuator: &str, e: MapError) -> ConfigError {
+    match e {
+        MapError::Field { field, problem } => ConfigError::Actuator {
+            attribute,
+            actuator: actuator.into(),
+            problem: format!("MJCF `{field}` {problem}"),
+        },
+        other => ConfigError::Actuator {
+            attribute,
+            actuator: actuator.into(),
+            problem: other.to_string(),
+        },
+    }
+}
+
+impl Instance {
+    /// Compiles the instance: every actuator with muscle dynamics and gain (and a muscle
+    /// bias or none) is measured, with its `ft`/`mass` entries or the defaults.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an `ft`/`mass` entry naming no actuator (or one that is not
+    /// measured), MuJoCo parameters that give no muscle, or a model without muscles.
+    pub fn new(config: &Config, actuators: &[ActuatorView]) -> Result<Self, ConfigError> {
+        let measured =
+            |a: &ActuatorView| a.muscle && a.muscle_bias.is_some() && a.act_adr.is_some();
+        for (attribute, names) in [
+            ("ft", config.ft.keys().collect::<Vec<_>>()),
+            ("mass", config.mass.keys().collect()),
+        ] {
+            for name in names {
+                match actuators.iter().find(|a| &a.name == name) {
+                    None => {
+                        let known: Vec<&str> = actuators
+                            .iter()
+                            .filter(|a| measured(a))
+                            .map(|a| a.name.as_str())
+                            .collect();
+                        return Err(ConfigError::Actuator {
+                            attribute,
+                            actuator: name.clone(),
+                            problem: format!(
+                                "is not an actuator of the model (its muscles: {})",
+                                known.join(", ")
+                            ),
+                        });
+                    }
+                    Some(a) if !measured(a) => {
+                        return Err(ConfigError::Actuator {
+                            attribute,
+                            actuator: name.clone(),
+                            problem: "is not a muscle (muscle dynamics, gain and bias)".into(),
+                        })
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+        let defaults = Defaults {
+            ft_percent: config.ft_default,
+            ..Defaults::default()
+        };
+        let mut muscles = Vec::new();
+        let mut ignored = Vec::new();
+        for (id, a) in actuators.iter().enumerate() {
+            let (Some(act_adr), Some(bias), true) = (a.act_adr, a.muscle_bias, a.muscle) else {
+                ignored.push(a.name.clone());
+                continue;
+            };
+            let entry = ActuatorEntry {
+                ft_percent: config.ft.get(&a.name).copied().unwrap_or(config.ft_default),
+                mass: config
+                    .mass
+                    .get(&a.name)
+                    .map_or(EntryMass::Default, |&m| EntryMass::Kg(m)),
+            };
+            let attribute = if config.mass.contains_key(&a.name) {
+                "mass"
+            } else {
+                "ft"
+            };
+            let map = MappedMuscle::new(
+                &a.params,
+                Some(&entry),
+                &defaults,
+                &config.energy,
+                config.vmax_basis,
+                CurveVersion::Mujoco3,
+            )
+            .map_err(|e| map_error(attribute, &a.name, e))?;
+            muscles.push(Muscle {
+                id,
+                act_adr,
+                passive: if bias { Passive::Muscle } else { Passive::None },
+                map,
+            });
+        }
+        if muscles.is_empty() {
+            return Err(ConfigError::NoMuscles);
+        }
+        Ok(Instance {
+            names: muscles
+                .iter()
+                .map(|m| actuators[m.id].name.clone())
+                .collect(),
+            muscles,
+            basal_w: config.basal_w,
+            terms: config.terms,
+            energy_out: config.energy_out,
+            ignored,
+        })
+    }
+
+    /// Number of values of the sensor.
+    pub fn dim(&self) -> usize {
+        1 + self.muscles.len() + 4 * usize::from(self.terms) + usize::from(self.energy_out)
+    }
+
+    /// The measured actuators' names, in output order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Index of the integrated energy in the output, if it is there.
+    pub fn energy_index(&self) -> Option<usize> {
+        self.energy_out.then(|| self.dim() - 1)
+    }
+
+    /// Evaluates every muscle from `mjData`'s arrays into `out` (`dim()` values);
+    /// `energy_j` is the plugin state. Returns the whole-body power, W.
+    ///
+    /// A non-finite input (a diverged simulation, a NaN control) gives NaN outputs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute(
+        &self,
+        ctrl: &[f64],
+        act: &[f64],
+        length: &[f64],
+        velocity: &[f64],
+        force: &[f64],
+        energy_j: f64,
+        out: &mut [f64],
+    ) -> f64 {
+        let n = self.muscles.len();
+        let mut sample = MuscleSample::default();
+        let (mut total, mut ha, mut hm, mut hsl, mut w) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for (m, slot) in self.muscles.iter().zip(&mut out[1..=n]) {
+            let id = m.id;
+            let r = match m.passive {
+                Passive::Muscle => m.map.sample_into(
+                    ctrl[id],
+                    act[m.act_adr],
+                    length[id],
+                    velocity[id],
+                    force[id],
+                    &mut sample,
+                ),
+                Passive::None => m.map.sample_with_passive(
+                    ctrl[id],
+                    act[m.act_adr],
+                    length[id],
+                    velocity[id],
+                    force[id],
+                    0.0,
+                    &mut sample,
+                ),
+            };
+            if r.is_err() {
+                sample.power_w = f64::NAN;
+                sample.rates.activation_heat = f64::NAN;
+            }
+            *slot = sample.power_w;
+            total += sample.power_w;
+            if self.terms {
+                let k = m.map.mass_kg;
+                ha += sample.rates.activation_heat * k;
+                hm += sample.rates.maintenance_heat * k;
+                hsl += sample.rates.sl_heat * k;
+                w += sample.rates.work_rate * k;
+            }
+        }
+        let body = total + self.basal_w;
+        out[0] = body;
+        let mut i = n + 1;
+        if self.terms {
+            out[i..i + 4].copy_from_slice(&[ha, hm, hsl, w]);
+            i += 4;
+        }
+        if self.energy_out {
+            out[i] = energy_j;
+        }
+        body
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn muscle(name: &str) -> ActuatorView {
+        let prm = [0.75, 1.05, 200.0, 1.0, 0.5, 1.6, 1.5, 1.3, 1.2, 0.0];
+        ActuatorView {
+            name: name.into(),
+            muscle: true,
+            muscle_bias: Some(true),
+            act_adr: None,
+            params: ActuatorParams {
+                gainprm: prm,
+                biasprm: prm,
+                lengthrange: [0.1, 0.13],
+                acc0: 10.0,
+            },
+        }
+    }
+
+    fn model() -> Vec<ActuatorView> {
+        let mut motor = muscle("motor");
+        motor.muscle = false;
+        let mut a = muscle("a");
+        a.act_adr = Some(0);
+        let mut b = muscle("b");
+        b.act_adr = Some(1);
+        vec![motor, a, b]
+    }
+
+    fn config(pairs: &[(&str, &str)]) -> Config {
+        Config::parse(|k| {
+            pairs
+                .iter()
+                .find(|(key, _)| *key == k)
+                .map(|(_, v)| v.to_string())
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn outputs_sum_and_terms() {
+        let c = config(&[
+            ("terms", "true"),
+            ("energy", "true"),
+            ("basal", "10"),
+            ("ft", "a:30"),
+        ]);
+        let inst = Instance::new(&c, &model()).unwrap();
+        assert_eq!(inst.names(), ["a", "b"]);
+        assert_eq!(inst.ignored, ["motor"]);
+        assert_eq!(inst.dim(), 1 + 2 + 4 + 1);
+        let mut out = vec![0.0; inst.dim()];
+        let ctrl = [1.0, 0.5, 0.8];
+        let act = [0.4, 0.7];
+        let length = [0.0, 0.115, 0.12];
+        let velocity = [0.0, -0.05, 0.02];
+        let force = [3.0, -50.0, -80.0];
+        let p = inst.compute(&ctrl, &act, &length, &velocity, &force, 7.5, &mut out);
+        assert_eq!(p, out[0]);
+        assert!((out[0] - (out[1] + out[2] + 10.0)).abs() < 1e-12);
+        let terms: f64 = out[3..7].iter().sum();
+        assert!((terms - (out[1] + out[2])).abs() < 1e-9 * out[0], "{out:?}");
+        assert_eq!(out[7], 7.5);
+        assert_eq!(inst.energy_index(), Some(7));
+        // A NaN input gives NaN, not a panic.
+        let p = inst.compute(
+            &ctrl,
+            &act,
+            &[0.0, f64::NAN, 0.12],
+            &velocity,
+            &force,
+            0.0,
+            &mut out,
+        );
+        assert!(p.is_nan() && out[1].is_nan() && out[2].is_finite());
+    }
+
+    #[test]
+    fn entries_must_name_measured_muscles() {
+        for (pairs, needle) in [
+            (
+                vec![("ft", "zz:30")],
+                "attribute `ft`: actuator `zz`: is not an actuator",
+            ),
+            (
+                vec![("mass", "motor:1")],
+                "attribute `mass`: actuator `motor`: is not a muscle",
+            ),
+        ] {
+            let e = Instance::new(&config(&pairs), &model())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+        let mut m = model();
+        m[1].params.lengthrange = [0.1, 0.1];
+        let e = Instance::new(&config(&[]), &m).unwrap_err().to_string();
+        assert!(e.contains("actuator `a`: MJCF `lengthrange`"), "{e}");
+        let e = Instance::new(&config(&[]), &m[..1]).unwrap_err();
+        assert_eq!(e, ConfigError::NoMuscles);
+    }
+}

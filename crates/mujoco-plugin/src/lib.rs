@@ -1,0 +1,46 @@
+//! # metab-mujoco-plugin: the `metab.energy` MuJoCo 3.17 sensor plugin
+//!
+//! A MuJoCo engine plugin (cdylib) that gives any MJCF with `<muscle>` actuators a
+//! metabolic-power sensor computed with metab's energy models (UMB03 by default; UMB10,
+//! UCHIDA16, BHARGAVA04), through the engine-independent mapping of
+//! [`metab_mujoco_map`] (MuJoCo 3.x's force-length curve). It registers itself when the
+//! library is loaded (`mujoco.mj_loadPluginLibrary(path)` in Python); loading it twice,
+//! from any path, registers it once.
+//!
+//! ```xml
+//! <extension>
+//!   <plugin plugin="metab.energy">
+//!     <instance name="energy">
+//!       <config key="model" value="umb03"/>          <!-- umb10, uchida16, bhargava04 -->
+//!       <config key="aerobic_factor" value="1.5"/>   <!-- S -->
+//!       <config key="basal" value="0"/>              <!-- W added to the whole body -->
+//!       <config key="ft" value="biceps:55 triceps:60"/>  <!-- %FT by actuator -->
+//!       <config key="ft_default" value="50"/>
+//!       <config key="mass" value="biceps:0.3"/>      <!-- kg; others F0/σ·ρ·L0 -->
+//!       <config key="terms" value="true"/>
+//!       <config key="energy" value="true"/>
+//!     </instance>
+//!   </plugin>
+//! </extension>
+//! <sensor><plugin name="metab" instance="energy"/></sensor>
+//! ```
+//!
+//! The sensor's values ([`instance::Instance`]): whole-body power (W), then each
+//! measured actuator's power (W), then with `terms` the activation, maintenance,
+//! shortening/lengthening heat and CE work (W, all muscles), then with `energy` the
+//! integrated whole-body energy (J; plugin state, zero after `mj_resetData`).
+//!
+//! Measured: actuators with muscle dynamics and muscle gain and a muscle bias or none;
+//! others are left out with one warning at model load. A bad configuration makes the
+//! model fail to compile (or `mjData` fail to be made) with a message on stderr naming
+//! the attribute.
+
+#![warn(missing_docs)]
+
+pub mod config;
+mod ffi;
+pub mod instance;
+
+pub use config::{Config, ConfigError, ATTRIBUTES};
+pub use ffi::{is_registered, register, PLUGIN_NAME};
+pub use instance::{ActuatorView, Instance};
