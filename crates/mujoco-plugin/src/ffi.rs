@@ -45,13 +45,11 @@ fn to_usize(n: i64) -> usize {
     usize::try_from(n).unwrap_or(0)
 }
 
-/// Reads the instance's config attributes and the model's actuators, and compiles it.
+/// Reads the instance's config attributes.
 ///
 /// # Safety
-/// `m` must be a valid compiled `mjModel` and `instance` one of its plugin instances.
-unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, ConfigError> {
-    // SAFETY: the caller passes MuJoCo's model pointer, valid for the call.
-    let model = unsafe { &*m };
+/// `m` must be a valid `mjModel` and `instance` one of its plugin instances.
+unsafe fn config(m: *const mj::mjModel, instance: c_int) -> Result<Config, ConfigError> {
     let get = |key: &str| -> Option<String> {
         let key = std::ffi::CString::new(key).ok()?;
         // SAFETY: `m` is valid, `instance` is its plugin id and `key` a NUL-terminated
@@ -68,13 +66,49 @@ unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, Co
             )
         }
     };
-    let config = Config::parse(get)?;
+    Config::parse(get)
+}
+
+/// The actuators' names (set before the compiler asks for the sensor's size).
+///
+/// # Safety
+/// `m` must be a valid `mjModel`.
+unsafe fn names(m: *const mj::mjModel) -> Vec<String> {
+    // SAFETY: the caller passes MuJoCo's model pointer, valid for the call.
+    let model = unsafe { &*m };
+    (0..to_usize(model.nu))
+        .map(|i| {
+            // SAFETY: `names` holds a NUL-terminated name at each of the `nu`
+            // `name_actuatoradr` entries.
+            let name = unsafe {
+                let adr = *model.name_actuatoradr.add(i);
+                CStr::from_ptr(model.names.add(usize::try_from(adr).unwrap_or(0)))
+                    .to_string_lossy()
+                    .into_owned()
+            };
+            if name.is_empty() {
+                format!("#{i}")
+            } else {
+                name
+            }
+        })
+        .collect()
+}
+
+/// Reads the instance's config attributes and the model's actuators, and compiles it.
+///
+/// # Safety
+/// `m` must be a valid compiled `mjModel` and `instance` one of its plugin instances.
+unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, ConfigError> {
+    // SAFETY: as the caller promises.
+    let (config, names) = unsafe { (config(m, instance)?, names(m)) };
+    // SAFETY: the caller passes MuJoCo's model pointer, valid for the call.
+    let model = unsafe { &*m };
     let nu = to_usize(model.nu);
     let mut actuators = Vec::with_capacity(nu);
     for i in 0..nu {
         // SAFETY: every per-actuator array of a compiled model has `nu` rows of the
-        // widths read here (`mjNGAIN` = `mjNBIAS` = 10, lengthrange 2), and `names`
-        // holds a NUL-terminated name at each `name_actuatoradr`.
+        // widths read here (`mjNGAIN` = `mjNBIAS` = 10, lengthrange 2).
         let view = unsafe {
             let row = |p: *const f64, w: usize| std::slice::from_raw_parts(p.add(i * w), w);
             let mut gainprm = [0.0; GAIN_PARAMS];
@@ -82,21 +116,13 @@ unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, Co
             let mut biasprm = [0.0; GAIN_PARAMS];
             biasprm.copy_from_slice(row(model.actuator_biasprm, GAIN_PARAMS));
             let lr = row(model.actuator_lengthrange, 2);
-            let adr = *model.name_actuatoradr.add(i);
-            let name = CStr::from_ptr(model.names.add(usize::try_from(adr).unwrap_or(0)))
-                .to_string_lossy()
-                .into_owned();
             let dyn_type = *model.actuator_dyntype.add(i);
             let gain_type = *model.actuator_gaintype.add(i);
             let bias_type = *model.actuator_biastype.add(i);
             let act_adr = *model.actuator_actadr.add(i);
             let act_num = *model.actuator_actnum.add(i);
             ActuatorView {
-                name: if name.is_empty() {
-                    format!("#{i}")
-                } else {
-                    name
-                },
+                name: names[i].clone(),
                 muscle: dyn_type == mj::mjtDyn::mjDYN_MUSCLE as c_int
                     && gain_type == mj::mjtGain::mjGAIN_MUSCLE as c_int,
                 muscle_bias: if bias_type == mj::mjtBias::mjBIAS_MUSCLE as c_int {
@@ -131,28 +157,47 @@ unsafe extern "C" fn nsensordata(
     _sensor_id: c_int,
 ) -> c_int {
     guard(instance, "nsensordata", -1, || {
-        // SAFETY: MuJoCo passes its model and one of its instances.
-        match unsafe { compile(m, instance) } {
-            Ok(inst) => {
-                if !inst.ignored.is_empty() {
-                    say(
-                        instance,
-                        &format!(
-                            "warning: {} actuator(s) without muscle dynamics, gain and bias \
-                             are not measured: {}",
-                            inst.ignored.len(),
-                            inst.ignored.join(", ")
-                        ),
-                    );
-                }
-                c_int::try_from(inst.dim()).unwrap_or(-1)
-            }
+        // SAFETY: MuJoCo passes its model (names set, actuators not yet compiled) and
+        // one of its instances.
+        let checked = unsafe { config(m, instance) }
+            .and_then(|c| Instance::precheck(&c, &unsafe { names(m) }));
+        match checked {
+            Ok(dim) => c_int::try_from(dim).unwrap_or(-1),
             Err(e) => {
                 say(instance, &format!("bad configuration: {e}"));
-                -1
+                BAD_CONFIG_DIM
             }
         }
     })
+}
+
+/// The sensor size returned for a bad configuration.
+const BAD_CONFIG_DIM: c_int = 0;
+
+/// Models already warned about their actuators that are not measured (by address; one
+/// warning per model, not per mjData).
+static WARNED: std::sync::Mutex<Vec<usize>> = std::sync::Mutex::new(Vec::new());
+
+fn warn_ignored_once(m: *const mj::mjModel, instance: c_int, inst: &Instance) {
+    if inst.ignored.is_empty() {
+        return;
+    }
+    let Ok(mut warned) = WARNED.lock() else {
+        return;
+    };
+    if warned.contains(&(m as usize)) {
+        return;
+    }
+    warned.push(m as usize);
+    say(
+        instance,
+        &format!(
+            "warning: {} actuator(s) without muscle dynamics, gain and bias are not \
+             measured (their power is 0): {}",
+            inst.ignored.len(),
+            inst.ignored.join(", ")
+        ),
+    );
 }
 
 unsafe extern "C" fn init(m: *const mj::mjModel, d: *mut mj::mjData, instance: c_int) -> c_int {
@@ -165,6 +210,7 @@ unsafe extern "C" fn init(m: *const mj::mjModel, d: *mut mj::mjData, instance: c
                 return -1;
             }
         };
+        warn_ignored_once(m, instance, &inst);
         // SAFETY: `m` and `d` are MuJoCo's, valid for the call; the sensor and plugin
         // arrays have `nsensor` and `nplugin` entries; `instance < nplugin`.
         unsafe {

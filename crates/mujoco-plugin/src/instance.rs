@@ -41,13 +41,16 @@ struct Muscle {
     map: MappedMuscle,
 }
 
-/// The layout of the sensor's output, `1 + n + 4·terms + energy` values: whole-body power
-/// (W), each measured actuator's power (W, actuator order), optionally the four terms
+/// The layout of the sensor's output, `1 + nu + 4·terms + energy` values: whole-body power
+/// (W), each actuator's power (W, by actuator id; 0 for actuators not measured; MuJoCo
+/// asks for the sensor's size before it has compiled the actuators, so the size cannot
+/// depend on which are muscles), optionally the four terms
 /// (activation, maintenance, shortening/lengthening heat, CE work; W over all muscles),
 /// optionally the integrated whole-body energy (J, plugin state).
 #[derive(Debug, Clone)]
 pub struct Instance {
     muscles: Vec<Muscle>,
+    nu: usize,
     names: Vec<String>,
     basal_w: f64,
     terms: bool,
@@ -156,6 +159,7 @@ impl Instance {
             return Err(ConfigError::NoMuscles);
         }
         Ok(Instance {
+            nu: actuators.len(),
             names: muscles
                 .iter()
                 .map(|m| actuators[m.id].name.clone())
@@ -170,10 +174,36 @@ impl Instance {
 
     /// Number of values of the sensor.
     pub fn dim(&self) -> usize {
-        1 + self.muscles.len() + 4 * usize::from(self.terms) + usize::from(self.energy_out)
+        Self::dim_for(self.nu, self.terms, self.energy_out)
     }
 
-    /// The measured actuators' names, in output order.
+    /// Number of values of the sensor for `nu` actuators and the output flags.
+    pub fn dim_for(nu: usize, terms: bool, energy_out: bool) -> usize {
+        1 + nu + 4 * usize::from(terms) + usize::from(energy_out)
+    }
+
+    /// Checks what can be checked before MuJoCo has compiled the actuators: every `ft`
+    /// and `mass` entry names an actuator. Returns the sensor's size.
+    ///
+    /// # Errors
+    /// [`ConfigError::Actuator`] naming the attribute and the unknown name.
+    pub fn precheck(config: &Config, names: &[String]) -> Result<usize, ConfigError> {
+        for (attribute, keys) in [("ft", &config.ft), ("mass", &config.mass)] {
+            if let Some(name) = keys.keys().find(|k| !names.contains(k)) {
+                return Err(ConfigError::Actuator {
+                    attribute,
+                    actuator: name.clone(),
+                    problem: format!(
+                        "is not an actuator of the model (its actuators: {})",
+                        names.join(", ")
+                    ),
+                });
+            }
+        }
+        Ok(Self::dim_for(names.len(), config.terms, config.energy_out))
+    }
+
+    /// The measured actuators' names, in actuator order.
     pub fn names(&self) -> &[String] {
         &self.names
     }
@@ -198,10 +228,11 @@ impl Instance {
         energy_j: f64,
         out: &mut [f64],
     ) -> f64 {
-        let n = self.muscles.len();
+        let n = self.nu;
+        out[1..=n].fill(0.0);
         let mut sample = MuscleSample::default();
         let (mut total, mut ha, mut hm, mut hsl, mut w) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for (m, slot) in self.muscles.iter().zip(&mut out[1..=n]) {
+        for m in &self.muscles {
             let id = m.id;
             let r = match m.passive {
                 Passive::Muscle => m.map.sample_into(
@@ -226,7 +257,7 @@ impl Instance {
                 sample.power_w = f64::NAN;
                 sample.rates.activation_heat = f64::NAN;
             }
-            *slot = sample.power_w;
+            out[1 + id] = sample.power_w;
             total += sample.power_w;
             if self.terms {
                 let k = m.map.mass_kg;
@@ -301,7 +332,7 @@ mod tests {
         let inst = Instance::new(&c, &model()).unwrap();
         assert_eq!(inst.names(), ["a", "b"]);
         assert_eq!(inst.ignored, ["motor"]);
-        assert_eq!(inst.dim(), 1 + 2 + 4 + 1);
+        assert_eq!(inst.dim(), 1 + 3 + 4 + 1);
         let mut out = vec![0.0; inst.dim()];
         let ctrl = [1.0, 0.5, 0.8];
         let act = [0.4, 0.7];
@@ -310,11 +341,12 @@ mod tests {
         let force = [3.0, -50.0, -80.0];
         let p = inst.compute(&ctrl, &act, &length, &velocity, &force, 7.5, &mut out);
         assert_eq!(p, out[0]);
-        assert!((out[0] - (out[1] + out[2] + 10.0)).abs() < 1e-12);
-        let terms: f64 = out[3..7].iter().sum();
-        assert!((terms - (out[1] + out[2])).abs() < 1e-9 * out[0], "{out:?}");
-        assert_eq!(out[7], 7.5);
-        assert_eq!(inst.energy_index(), Some(7));
+        assert_eq!(out[1], 0.0); // the motor
+        assert!((out[0] - (out[2] + out[3] + 10.0)).abs() < 1e-12);
+        let terms: f64 = out[4..8].iter().sum();
+        assert!((terms - (out[2] + out[3])).abs() < 1e-9 * out[0], "{out:?}");
+        assert_eq!(out[8], 7.5);
+        assert_eq!(inst.energy_index(), Some(8));
         // A NaN input gives NaN, not a panic.
         let p = inst.compute(
             &ctrl,
@@ -325,7 +357,14 @@ mod tests {
             0.0,
             &mut out,
         );
-        assert!(p.is_nan() && out[1].is_nan() && out[2].is_finite());
+        assert!(p.is_nan() && out[2].is_nan() && out[3].is_finite());
+        let names: Vec<String> = model().iter().map(|a| a.name.clone()).collect();
+        assert_eq!(Instance::precheck(&c, &names), Ok(inst.dim()));
+        let e = Instance::precheck(&config(&[("mass", "q:1")]), &names).unwrap_err();
+        assert!(
+            e.to_string().contains("attribute `mass`: actuator `q`"),
+            "{e}"
+        );
     }
 
     #[test]
