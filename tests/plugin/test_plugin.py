@@ -1,0 +1,320 @@
+"""Tests of the metab.energy MuJoCo 3.17 sensor plugin from Python MuJoCo.
+
+Run by scripts/test-plugin as
+    python tests/plugin/test_plugin.py PLUGIN_SO [METAB_BINARY]
+with the venv of scripts/plugin-env (mujoco==3.17.0). Each check prints `ok NAME` or
+`FAIL NAME: why`; the last line is `N passed, N failed`. With METAB_BINARY (the 2.2 CLI),
+the arm model and its control schedule are also run by `metab mujoco-muscles` and the
+energies compared (written to target/plugin/compare-2.2.json).
+"""
+
+import copy
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import traceback
+
+import numpy as np
+import mujoco
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+MODELS = os.path.join(ROOT, "crates", "mujoco-muscles", "models")
+ARM_XML = os.path.join(MODELS, "arm.xml")
+ARM_CTRL = os.path.join(MODELS, "arm-ctrl.csv")
+ARM_TOML = os.path.join(MODELS, "arm-muscles.toml")
+
+PLUGIN = os.path.abspath(sys.argv[1])
+METAB = os.path.abspath(sys.argv[2]) if len(sys.argv) > 2 else None
+
+RESULTS = []
+
+
+def check(fn):
+    try:
+        fn()
+        RESULTS.append((fn.__name__, None))
+        print(f"ok {fn.__name__}", flush=True)
+    except Exception as e:  # noqa: BLE001 - every failure is reported by name
+        RESULTS.append((fn.__name__, e))
+        print(f"FAIL {fn.__name__}: {e}", flush=True)
+        traceback.print_exc()
+    return fn
+
+
+def arm_xml(config="", sensor=True):
+    """The 2.2 arm model for MuJoCo 3 (its <size> memory attributes are 2.2's) with the
+    plugin instance configured by `config` (<config/> elements)."""
+    xml = open(ARM_XML).read()
+    xml = re.sub(r"<size[^>]*/>", "", xml)
+    ext = (
+        '<extension><plugin plugin="metab.energy"><instance name="energy">'
+        f"{config}</instance></plugin></extension>"
+    )
+    sens = '<sensor><plugin name="metab" instance="energy"/></sensor>' if sensor else ""
+    return xml.replace("</mujoco>", ext + sens + "</mujoco>")
+
+
+def cfg(**kv):
+    return "".join(f'<config key="{k}" value="{v}"/>' for k, v in kv.items())
+
+
+def schedule():
+    """arm-ctrl.csv as (times, {name: values}), interpolated as metab's ControlSchedule."""
+    rows = [l.strip() for l in open(ARM_CTRL) if l.strip() and not l.startswith("#")]
+    header = rows[0].split(",")
+    data = np.array([[float(x) for x in r.split(",")] for r in rows[1:]])
+    return data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i > 0}
+
+
+def run(m, d, steps, per_actuator=False):
+    """Steps under the arm schedule; returns (Σ power·dt, Σ per-actuator power·dt,
+    Σ terms·dt) using the sensor read after each step (its value at the step's start)."""
+    t, cols = schedule()
+    ids = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
+    nu = m.nu
+    e_total, e_act, e_terms = 0.0, np.zeros(nu), np.zeros(4)
+    dt = m.opt.timestep
+    for _ in range(steps):
+        for name, col in cols.items():
+            d.ctrl[ids[name]] = np.interp(d.time, t, col)
+        mujoco.mj_step(m, d)
+        s = d.sensordata
+        e_total += s[0] * dt
+        e_act += s[1 : 1 + nu] * dt
+        if len(s) >= 1 + nu + 4:
+            e_terms += s[1 + nu : 1 + nu + 4] * dt
+    return e_total, e_act, e_terms
+
+
+def load():
+    mujoco.mj_loadPluginLibrary(PLUGIN)
+
+
+def in_subprocess(code, timeout=120):
+    """Runs `code` in a fresh Python with the plugin path as PLUGIN; returns the result."""
+    prog = f"import mujoco, sys\nPLUGIN = {PLUGIN!r}\n" + code
+    return subprocess.run(
+        [sys.executable, "-c", prog], capture_output=True, text=True, timeout=timeout
+    )
+
+
+@check
+def loading_twice_from_two_paths_is_harmless():
+    tmp = tempfile.mkdtemp()
+    other = os.path.join(tmp, "libmetab_copy.so")
+    shutil.copy(PLUGIN, other)
+    r = in_subprocess(
+        "mujoco.mj_loadPluginLibrary(PLUGIN)\n"
+        "mujoco.mj_loadPluginLibrary(PLUGIN)\n"
+        f"mujoco.mj_loadPluginLibrary({other!r})\n"
+        "print('loaded')\n",
+        timeout=60,
+    )
+    shutil.rmtree(tmp)
+    assert r.returncode == 0 and "loaded" in r.stdout, (r.returncode, r.stdout, r.stderr)
+
+
+load()
+load()
+
+
+@check
+def mujoco_317_force_length_is_zero_below_lmin():
+    # The mapping's CurveVersion::Mujoco3 says so; MuJoCo 2.2.2's goes negative there.
+    prm = np.array([0.75, 1.05, 100.0, 1.0, 0.5, 1.6, 1.5, 1.3, 1.2])
+    lr = np.array([0.0, 0.3])
+    for L, fl in [(0.3, 0.0), (0.45, 0.0), (0.6, 0.08), (1.0, 1.0), (1.7, 0.0)]:
+        got = -mujoco.mju_muscleGain((L - 0.75) * 1.0, 0.0, lr, 1.0, prm) / 100.0
+        assert abs(got - fl) < 1e-12, (L, got, fl)
+
+
+@check
+def integrated_energy_equals_power_integral_and_terms_sum():
+    m = mujoco.MjModel.from_xml_string(
+        arm_xml(cfg(terms="true", energy="true", basal="5", ft="shoulder_flexor:47"))
+    )
+    assert m.nsensordata == 1 + m.nu + 4 + 1, m.nsensordata
+    d = mujoco.MjData(m)
+    e_total, e_act, e_terms = run(m, d, 500)
+    mujoco.mj_forward(m, d)
+    energy = d.sensordata[-1]
+    assert energy > 0 and abs(energy - d.plugin_state[0]) == 0.0
+    assert abs(energy - e_total) <= 1e-12 * e_total, (energy, e_total)
+    s = d.sensordata
+    nu = m.nu
+    assert abs(s[0] - (s[1 : 1 + nu].sum() + 5.0)) <= 1e-12 * s[0]
+    assert abs(s[1 + nu : 1 + nu + 4].sum() - (s[0] - 5.0)) <= 1e-9 * s[0]
+    assert abs(e_terms.sum() + 5.0 * 500 * m.opt.timestep - e_total) <= 1e-9 * e_total
+
+
+@check
+def reset_zeroes_the_energy():
+    m = mujoco.MjModel.from_xml_string(arm_xml(cfg(energy="true")))
+    d = mujoco.MjData(m)
+    run(m, d, 100)
+    assert d.plugin_state[0] > 0
+    mujoco.mj_resetData(m, d)
+    assert d.plugin_state[0] == 0.0
+    mujoco.mj_forward(m, d)
+    assert d.sensordata[-1] == 0.0
+    # Copies carry the energy and live on their own.
+    run(m, d, 10)
+    d2 = copy.copy(d)
+    assert d2.plugin_state[0] == d.plugin_state[0]
+    mujoco.mj_step(m, d2)
+    del d2
+    d3 = mujoco.MjData(m)
+    mujoco.mj_copyData(d3, m, d)
+    del d3
+    mujoco.mj_step(m, d)
+    assert np.isfinite(d.sensordata).all()
+
+
+@check
+def models_and_aerobic_factor_change_the_power():
+    powers = {}
+    for model in ["umb03", "umb10", "uchida16", "bhargava04", "bhargava04-force-dependent"]:
+        m = mujoco.MjModel.from_xml_string(arm_xml(cfg(model=model)))
+        d = mujoco.MjData(m)
+        powers[model] = run(m, d, 200)[0]
+        assert powers[model] > 0, (model, powers[model])
+    assert len(set(round(p, 9) for p in powers.values())) == len(powers), powers
+    m = mujoco.MjModel.from_xml_string(arm_xml(cfg(aerobic_factor="1.0")))
+    d = mujoco.MjData(m)
+    assert run(m, d, 200)[0] < powers["umb03"]
+
+
+@check
+def other_actuators_are_left_out_with_one_warning():
+    xml = arm_xml().replace(
+        "</actuator>",
+        '<motor name="helper" joint="elbow" gear="1"/>'
+        '<general name="gen_muscle" tendon="elbow_flexor_path" dyntype="muscle" '
+        'gaintype="muscle" biastype="none" gainprm="0.75 1.05 300 200 0.5 1.6 1.5 1.3 1.2"/>'
+        "</actuator>",
+    )
+    r = in_subprocess(
+        "mujoco.mj_loadPluginLibrary(PLUGIN)\n"
+        f"m = mujoco.MjModel.from_xml_string({xml!r})\n"
+        "d = mujoco.MjData(m); d2 = mujoco.MjData(m)\n"
+        "d.ctrl[:] = 0.5\n"
+        "for _ in range(50): mujoco.mj_step(m, d)\n"
+        "s = d.sensordata; h = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, 'helper')\n"
+        "g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, 'gen_muscle')\n"
+        "print('helper', s[1 + h], 'general', s[1 + g])\n"
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("not measured") == 1 and "helper" in r.stderr, r.stderr
+    fields = r.stdout.split()
+    assert float(fields[1]) == 0.0 and float(fields[3]) > 0.0, r.stdout
+
+
+BAD = {
+    "model": (cfg(model="umb99"), "attribute `model`"),
+    "aerobic_factor": (cfg(aerobic_factor="-1"), "attribute `aerobic_factor`"),
+    "basal": (cfg(basal="-2"), "attribute `basal`"),
+    "ft_range": (cfg(ft="elbow_flexor:140"), "attribute `ft`: actuator `elbow_flexor`"),
+    "ft_unknown": (cfg(ft="nobody:40"), "attribute `ft`: actuator `nobody`"),
+    "mass_negative": (cfg(mass="elbow_flexor:-0.1"), "attribute `mass`: actuator `elbow_flexor`"),
+    "mass_unknown": (cfg(mass="nobody:0.1"), "attribute `mass`: actuator `nobody`"),
+    "terms": (cfg(terms="maybe"), "attribute `terms`"),
+}
+
+
+@check
+def each_bad_config_fails_at_load_naming_the_attribute():
+    for key, (config, needle) in BAD.items():
+        xml = arm_xml(config)
+        r = in_subprocess(
+            "mujoco.mj_loadPluginLibrary(PLUGIN)\n"
+            "try:\n"
+            f"    m = mujoco.MjModel.from_xml_string({xml!r})\n"
+            "    d = mujoco.MjData(m)\n"
+            "    print('LOADED')\n"
+            "except Exception as e:\n"
+            "    print('REFUSED', e)\n"
+        )
+        assert r.returncode == 0, (key, r.returncode, r.stderr)
+        assert "REFUSED" in r.stdout, (key, r.stdout)
+        assert needle in r.stderr, (key, r.stderr)
+
+
+@check
+def through_mjspec():
+    spec = mujoco.MjSpec.from_string(re.sub(r"<size[^>]*/>", "", open(ARM_XML).read()))
+    plugin = spec.add_plugin(
+        name="energy", plugin_name="metab.energy", active=True, config={"energy": "true"}
+    )
+    spec.add_sensor(
+        name="metab", type=mujoco.mjtSensor.mjSENS_PLUGIN, plugin=plugin
+    )
+    m = spec.compile()
+    assert m.nsensordata == 1 + m.nu + 1, m.nsensordata
+    d = mujoco.MjData(m)
+    e_total, _, _ = run(m, d, 100)
+    mujoco.mj_forward(m, d)
+    assert abs(d.sensordata[-1] - e_total) <= 1e-12 * e_total
+
+
+@check
+def agrees_with_metab_mujoco_muscles_on_mujoco_22():
+    if METAB is None:
+        print("  (skipped: no metab binary given)")
+        return
+    out = subprocess.run(
+        [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", ARM_XML],
+        capture_output=True, text=True, check=True,
+    )
+    cli = json.loads(out.stdout)
+    ft = " ".join(f"{mm['name']}:{mm['ft_percent']}" for mm in cli["muscles"])
+    mass = " ".join(f"{mm['name']}:{mm['mass_kg']!r}" for mm in cli["muscles"])
+    m = mujoco.MjModel.from_xml_string(arm_xml(cfg(ft=ft, mass=mass, terms="true", energy="true")))
+    d = mujoco.MjData(m)
+    e_total, e_act, e_terms = run(m, d, cli["steps"])
+    rows = []
+    for mm in cli["muscles"]:
+        i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, mm["name"])
+        # MuJoCo 3.17's own geometry of the muscle: L0 and F0 (acc0 enters F0 when
+        # force < 0), to tell model differences from energy differences.
+        g = m.actuator_gainprm[i]
+        l0 = (m.actuator_lengthrange[i][1] - m.actuator_lengthrange[i][0]) / (g[1] - g[0])
+        f0 = g[2] if g[2] >= 0 else g[3] / m.actuator_acc0[i]
+        rows.append({
+            "name": mm["name"],
+            "cli_2_2_j": mm["total_j"],
+            "plugin_3_17_j": float(e_act[i]),
+            "rel_diff": float(e_act[i] / mm["total_j"] - 1.0),
+            "l0_3_17_m": float(l0),
+            "f0_3_17_n": float(f0),
+            "lengthrange_3_17": [float(x) for x in m.actuator_lengthrange[i]],
+        })
+    report = {
+        "steps": cli["steps"],
+        "cli_2_2_total_j": cli["total_j"],
+        "plugin_3_17_total_j": float(e_total),
+        "rel_diff": float(e_total / cli["total_j"] - 1.0),
+        "plugin_terms_j": dict(zip(["activation", "maintenance", "sl", "work"],
+                                   [float(x) for x in e_terms])),
+        "cli_terms_j": {k: sum(mm[k + "_j"] for mm in cli["muscles"])
+                        for k in ["activation", "maintenance", "sl", "work"]},
+        "muscles": rows,
+    }
+    os.makedirs(os.path.join(ROOT, "target", "plugin"), exist_ok=True)
+    with open(os.path.join(ROOT, "target", "plugin", "compare-2.2.json"), "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"  2.2 CLI {cli['total_j']:.4f} J, 3.17 plugin {e_total:.4f} J, "
+          f"relative difference {report['rel_diff']:+.3e}")
+    for r in rows:
+        print(f"  {r['name']:<22} 2.2 {r['cli_2_2_j']:10.4f} J  3.17 {r['plugin_3_17_j']:10.4f} J"
+              f"  {r['rel_diff']:+.3e}")
+    assert abs(report["rel_diff"]) < 0.02, report["rel_diff"]
+
+
+passed = sum(1 for _, e in RESULTS if e is None)
+failed = len(RESULTS) - passed
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
