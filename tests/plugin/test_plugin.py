@@ -246,12 +246,15 @@ def each_bad_config_fails_at_load_naming_the_attribute():
 @check
 def through_mjspec():
     spec = mujoco.MjSpec.from_string(re.sub(r"<size[^>]*/>", "", open(ARM_XML).read()))
-    plugin = spec.add_plugin(
-        name="energy", plugin_name="metab.energy", active=True, config={"energy": "true"}
-    )
-    spec.add_sensor(
-        name="metab", type=mujoco.mjtSensor.mjSENS_PLUGIN, plugin=plugin
-    )
+    # As <extension><plugin plugin=…>: activate, add the instance, point a sensor at it
+    # (by the instance's name; reading a sensor's plugin `config` crashes 3.17's
+    # bindings, so it is not read).
+    spec.activate_plugin("metab.energy")
+    plugin = spec.add_plugin(name="energy", plugin_name="metab.energy", active=True)
+    plugin.config = {"energy": "true"}
+    sensor = spec.add_sensor(name="metab", type=mujoco.mjtSensor.mjSENS_PLUGIN)
+    sensor.plugin.name = "energy"
+    sensor.plugin.active = True
     m = spec.compile()
     assert m.nsensordata == 1 + m.nu + 1, m.nsensordata
     d = mujoco.MjData(m)
