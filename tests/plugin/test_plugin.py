@@ -45,10 +45,10 @@ def check(fn):
     return fn
 
 
-def arm_xml(config="", sensor=True):
+def arm_xml(config="", sensor=True, path=ARM_XML):
     """The 2.2 arm model for MuJoCo 3 (its <size> memory attributes are 2.2's) with the
     plugin instance configured by `config` (<config/> elements)."""
-    xml = open(ARM_XML).read()
+    xml = open(path).read()
     xml = re.sub(r"<size[^>]*/>", "", xml)
     ext = (
         '<extension><plugin plugin="metab.energy"><instance name="energy">'
@@ -263,19 +263,20 @@ def through_mjspec():
     assert abs(d.sensordata[-1] - e_total) <= 1e-12 * e_total
 
 
-@check
-def agrees_with_metab_mujoco_muscles_on_mujoco_22():
-    if METAB is None:
-        print("  (skipped: no metab binary given)")
-        return
+def compare_with_cli(xml_path, label):
+    """Runs the arm schedule with `metab mujoco-muscles` (MuJoCo 2.2.2) and the plugin
+    (3.17) on the model at `xml_path`, fibre types and masses as the CLI resolved them;
+    writes target/plugin/compare-2.2-LABEL.json and returns the report."""
     out = subprocess.run(
-        [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", ARM_XML],
+        [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", xml_path],
         capture_output=True, text=True, check=True,
     )
     cli = json.loads(out.stdout)
     ft = " ".join(f"{mm['name']}:{mm['ft_percent']}" for mm in cli["muscles"])
     mass = " ".join(f"{mm['name']}:{mm['mass_kg']!r}" for mm in cli["muscles"])
-    m = mujoco.MjModel.from_xml_string(arm_xml(cfg(ft=ft, mass=mass, terms="true", energy="true")))
+    m = mujoco.MjModel.from_xml_string(
+        arm_xml(cfg(ft=ft, mass=mass, terms="true", energy="true"), path=xml_path)
+    )
     d = mujoco.MjData(m)
     e_total, e_act, e_terms = run(m, d, cli["steps"])
     rows = []
@@ -296,6 +297,7 @@ def agrees_with_metab_mujoco_muscles_on_mujoco_22():
             "lengthrange_3_17": [float(x) for x in m.actuator_lengthrange[i]],
         })
     report = {
+        "model": xml_path,
         "steps": cli["steps"],
         "cli_2_2_total_j": cli["total_j"],
         "plugin_3_17_total_j": float(e_total),
@@ -307,14 +309,44 @@ def agrees_with_metab_mujoco_muscles_on_mujoco_22():
         "muscles": rows,
     }
     os.makedirs(os.path.join(ROOT, "target", "plugin"), exist_ok=True)
-    with open(os.path.join(ROOT, "target", "plugin", "compare-2.2.json"), "w") as f:
+    with open(os.path.join(ROOT, "target", "plugin", f"compare-2.2-{label}.json"), "w") as f:
         json.dump(report, f, indent=2)
-    print(f"  2.2 CLI {cli['total_j']:.4f} J, 3.17 plugin {e_total:.4f} J, "
+    print(f"  [{label}] 2.2 CLI {cli['total_j']:.6f} J, 3.17 plugin {e_total:.6f} J, "
           f"relative difference {report['rel_diff']:+.3e}")
     for r in rows:
-        print(f"  {r['name']:<22} 2.2 {r['cli_2_2_j']:10.4f} J  3.17 {r['plugin_3_17_j']:10.4f} J"
+        print(f"    {r['name']:<22} 2.2 {r['cli_2_2_j']:10.6f} J  3.17 {r['plugin_3_17_j']:10.6f} J"
               f"  {r['rel_diff']:+.3e}")
-    assert abs(report["rel_diff"]) < 0.02, report["rel_diff"]
+    return report
+
+
+@check
+def agrees_with_metab_mujoco_muscles_on_mujoco_22():
+    if METAB is None:
+        print("  (skipped: no metab binary given)")
+        return
+    # 1. The model as it is: each engine computes the muscles' length ranges itself
+    #    (mj_setLengthRange simulates; 2.2.2 and 3.17 converge to slightly different
+    #    ranges, so L0 differs by up to ~2e-5 for the shoulder muscles).
+    own = compare_with_cli(ARM_XML, "own-lengthrange")
+    assert abs(own["rel_diff"]) < 1e-4, own["rel_diff"]
+    # 2. The same model with 3.17's length ranges written into the MJCF (both engines
+    #    then use them as given): the remaining difference is the engines' dynamics.
+    m = mujoco.MjModel.from_xml_string(arm_xml())
+    xml = open(ARM_XML).read()
+    for i in range(m.nu):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i)
+        lr = " ".join(repr(float(x)) for x in m.actuator_lengthrange[i])
+        xml, n = re.subn(f'(<muscle name="{name}")', f'\\1 lengthrange="{lr}"', xml)
+        assert n == 1, name
+    tmp = tempfile.mkdtemp()
+    path = os.path.join(tmp, "arm-lengthrange.xml")
+    with open(path, "w") as f:
+        f.write(xml)
+    same = compare_with_cli(path, "same-lengthrange")
+    shutil.rmtree(tmp)
+    assert abs(same["rel_diff"]) < 1e-12, same["rel_diff"]
+    for r in same["muscles"]:
+        assert abs(r["rel_diff"]) < 1e-12, r
 
 
 passed = sum(1 for _, e in RESULTS if e is None)
