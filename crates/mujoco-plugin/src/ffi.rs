@@ -104,9 +104,8 @@ unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, Co
     let (config, names) = unsafe { (config(m, instance)?, names(m)) };
     // SAFETY: the caller passes MuJoCo's model pointer, valid for the call.
     let model = unsafe { &*m };
-    let nu = to_usize(model.nu);
-    let mut actuators = Vec::with_capacity(nu);
-    for i in 0..nu {
+    let mut actuators = Vec::with_capacity(names.len());
+    for (i, name) in names.into_iter().enumerate() {
         // SAFETY: every per-actuator array of a compiled model has `nu` rows of the
         // widths read here (`mjNGAIN` = `mjNBIAS` = 10, lengthrange 2).
         let view = unsafe {
@@ -122,7 +121,7 @@ unsafe fn compile(m: *const mj::mjModel, instance: c_int) -> Result<Instance, Co
             let act_adr = *model.actuator_actadr.add(i);
             let act_num = *model.actuator_actnum.add(i);
             ActuatorView {
-                name: names[i].clone(),
+                name,
                 muscle: dyn_type == mj::mjtDyn::mjDYN_MUSCLE as c_int
                     && gain_type == mj::mjtGain::mjGAIN_MUSCLE as c_int,
                 muscle_bias: if bias_type == mj::mjtBias::mjBIAS_MUSCLE as c_int {
