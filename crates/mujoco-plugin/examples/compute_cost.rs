@@ -32,7 +32,9 @@ fn main() {
     let ctrl: Vec<f64> = (0..n).map(|i| 0.2 + 0.6 * (i as f64 / n as f64)).collect();
     let act = ctrl.clone();
     let length: Vec<f64> = (0..n).map(|i| 0.1 + 0.03 * (i as f64 / n as f64)).collect();
-    let velocity: Vec<f64> = (0..n).map(|i| -0.05 + 0.1 * (i as f64 / n as f64)).collect();
+    let velocity: Vec<f64> = (0..n)
+        .map(|i| -0.05 + 0.1 * (i as f64 / n as f64))
+        .collect();
     let force: Vec<f64> = (0..n).map(|i| -20.0 - (i as f64)).collect();
     let mut out = vec![0.0; inst.dim()];
     let reps = 200_000;

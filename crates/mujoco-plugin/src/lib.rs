@@ -44,3 +44,6 @@ pub mod instance;
 pub use config::{Config, ConfigError, ATTRIBUTES};
 pub use ffi::{is_registered, register, PLUGIN_NAME};
 pub use instance::{ActuatorView, Instance};
+
+#[cfg(feature = "python")]
+mod python;

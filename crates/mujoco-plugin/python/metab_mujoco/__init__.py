@@ -1,0 +1,46 @@
+"""metab's metabolic-power sensor plugin `metab.energy` for MuJoCo 3.17, and the energy
+models (UMB03, UMB10, UCHIDA16, BHARGAVA04) on numpy arrays.
+
+    import mujoco, metab_mujoco
+    metab_mujoco.load()            # registers the plugin with MuJoCo (once)
+    model = mujoco.MjModel.from_xml_path("arm.xml")   # with <extension><plugin plugin="metab.energy">
+
+The plugin library is this package's native module; `path()` gives its file for
+`mujoco.mj_loadPluginLibrary` or MuJoCo's plugin folder.
+"""
+
+import numpy as np
+
+import mujoco  # noqa: F401  (loads libmujoco.so.3.17.0 first)
+
+from . import _native
+
+__all__ = ["path", "load", "rates", "PLUGIN_NAME"]
+
+PLUGIN_NAME = _native.PLUGIN_NAME
+
+
+def path():
+    """The plugin library's file (the native module)."""
+    return _native.__file__
+
+
+def load():
+    """Makes sure `metab.energy` is registered with MuJoCo (importing this package already
+    does; loading again is harmless). Returns the library's path."""
+    if not _native.is_registered():
+        mujoco.mj_loadPluginLibrary(path())
+    return path()
+
+
+def rates(ft_percent, mass_kg, stim, act, lce, lce_opt, vce, fce, fiso,
+          model="umb03", aerobic_factor=1.5, fmax_n=0.0):
+    """Energy rates (W/kg) of one muscle over arrays of states (SI units, vce < 0 while
+    shortening). Returns a dict of numpy arrays: activation, maintenance, sl, work, total.
+    """
+    cols = [np.ascontiguousarray(x, dtype=np.float64).ravel().tolist()
+            for x in (stim, act, lce, lce_opt, vce, fce, fiso)]
+    out = _native.rates(ft_percent, mass_kg, *cols, model=model,
+                        aerobic_factor=aerobic_factor, fmax_n=fmax_n)
+    return dict(zip(["activation", "maintenance", "sl", "work", "total"],
+                    (np.asarray(o) for o in out)))

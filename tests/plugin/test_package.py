@@ -1,0 +1,82 @@
+"""Tests of the pip-installed package `metab_mujoco` (the maturin wheel), run by
+scripts/test-plugin after installing the wheel into the plugin venv. The last line is
+`N passed, N failed`."""
+
+import subprocess
+import sys
+
+import numpy as np
+
+RESULTS = []
+
+
+def check(fn):
+    try:
+        fn()
+        RESULTS.append(True)
+        print(f"ok {fn.__name__}", flush=True)
+    except Exception as e:  # noqa: BLE001
+        RESULTS.append(False)
+        print(f"FAIL {fn.__name__}: {e!r}", flush=True)
+    return fn
+
+
+README_EXAMPLE = '''
+import mujoco, metab_mujoco
+metab_mujoco.load()
+xml = """<mujoco><extension><plugin plugin="metab.energy"><instance name="energy">
+  <config key="model" value="umb03"/><config key="energy" value="true"/></instance></plugin></extension>
+<worldbody><body><joint name="slide" type="slide" axis="1 0 0" range="-0.05 0.05"/>
+  <geom type="sphere" size="0.02" mass="0.5"/></body></worldbody>
+<actuator><muscle name="pull" joint="slide" force="200" lengthrange="-0.05 0.05"/></actuator>
+<sensor><plugin name="metab" instance="energy"/></sensor></mujoco>"""
+m = mujoco.MjModel.from_xml_string(xml); d = mujoco.MjData(m); d.ctrl[0] = 0.8
+for _ in range(500): mujoco.mj_step(m, d)
+print(f"{d.sensordata[0]:.2f} W now, {d.sensordata[-1]:.3f} J in {d.time:.1f} s")
+'''
+
+
+@check
+def readme_example_runs_in_a_fresh_interpreter():
+    r = subprocess.run([sys.executable, "-c", README_EXAMPLE], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    watts, _, joules = r.stdout.split()[0], None, r.stdout.split()[3]
+    assert float(watts) > 0 and float(joules) > 0, r.stdout
+
+
+@check
+def path_and_load():
+    import metab_mujoco
+    p = metab_mujoco.path()
+    assert p.endswith(".so"), p
+    assert metab_mujoco.load() == p
+    assert metab_mujoco.load() == p  # twice: harmless
+    assert metab_mujoco._native.is_registered()
+    assert metab_mujoco.PLUGIN_NAME == "metab.energy"
+
+
+@check
+def rates_on_arrays_match_the_energy_crate():
+    import metab_mujoco
+    # metab-energy's doc example: soleus (20 % FT), fully active, shortening at
+    # 12 LCEOPT/s, S = 1: heat 161.2 W/kg, no force so no work.
+    n = 1000
+    one = np.ones(n)
+    r = metab_mujoco.rates(20.0, 0.5, stim=one, act=one, lce=0.055 * one, lce_opt=0.055 * one,
+                           vce=-12 * 0.055 * one, fce=0 * one, fiso=one, aerobic_factor=1.0)
+    assert r["total"].shape == (n,)
+    assert np.allclose(r["total"], 161.2, atol=1e-9), r["total"][:3]
+    s = r["activation"] + r["maintenance"] + r["sl"] + r["work"]
+    assert np.array_equal(s, r["total"])
+    try:
+        metab_mujoco.rates(20.0, 0.5, [1], [1], [0.05], [0.05], [0], [0], [1], model="umb99")
+    except ValueError as e:
+        assert "attribute `model`" in str(e), e
+    else:
+        raise AssertionError("umb99 accepted")
+
+
+passed = sum(RESULTS)
+print(f"{passed} passed, {len(RESULTS) - passed} failed")
+sys.exit(0 if all(RESULTS) else 1)
