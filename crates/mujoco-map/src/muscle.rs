@@ -369,9 +369,41 @@ impl MappedMuscle {
         self.finish(ctrl, act, length, velocity, force, l, passive, out)
     }
 
+    /// The energy model's state alone (no rates) from the actuator's quantities, with
+    /// the passive force given or (`None`) worked out here; the flag says whether FISO
+    /// or FCE was clamped ([`MuscleSample::clamped`]). For callers that evaluate the
+    /// rates of many muscles together ([`metab_energy::EnergyLanes`] over
+    /// [`MappedMuscle::energy`]).
+    ///
+    /// # Errors
+    /// As [`MappedMuscle::sample_into`].
+    #[inline]
+    pub fn state(
+        &self,
+        ctrl: f64,
+        act: f64,
+        length: f64,
+        velocity: f64,
+        force: f64,
+        passive: Option<f64>,
+    ) -> Result<(MuscleState, bool), BadInput> {
+        let l = self.range0 + (length - self.lr0) * self.inv_l0;
+        let passive = match passive {
+            Some(p) => p,
+            None if self.bias_differs => self.passive_force(length),
+            None => -self.f0 * self.curve.passive(l),
+        };
+        self.state_at(ctrl, act, length, velocity, force, l, passive)
+    }
+
+    /// The compiled energy model of this muscle.
+    pub fn energy(&self) -> &MuscleEnergy {
+        &self.energy
+    }
+
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn finish(
+    fn state_at(
         &self,
         ctrl: f64,
         act: f64,
@@ -380,8 +412,7 @@ impl MappedMuscle {
         force: f64,
         l: f64,
         passive: f64,
-        out: &mut MuscleSample,
-    ) -> Result<(), BadInput> {
+    ) -> Result<(MuscleState, bool), BadInput> {
         if !(ctrl + act + length + velocity + force).is_finite() {
             for (field, value) in [
                 ("ctrl", ctrl),
@@ -408,6 +439,23 @@ impl MappedMuscle {
             fce: fce.max(0.0),
             fiso: fl.clamp(0.0, 1.0),
         };
+        Ok((state, clamped))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn finish(
+        &self,
+        ctrl: f64,
+        act: f64,
+        length: f64,
+        velocity: f64,
+        force: f64,
+        l: f64,
+        passive: f64,
+        out: &mut MuscleSample,
+    ) -> Result<(), BadInput> {
+        let (state, clamped) = self.state_at(ctrl, act, length, velocity, force, l, passive)?;
         let rates = self.energy.rates(&state);
         *out = MuscleSample {
             state,
@@ -501,6 +549,12 @@ mod tests {
         m.sample_with_passive(0.7, 0.5, len, -0.02, passive - active, passive, &mut t)
             .unwrap();
         assert_eq!(s, t);
+        // The state alone, then the rates: the same.
+        let (state, clamped) = m
+            .state(0.7, 0.5, len, -0.02, passive - active, None)
+            .unwrap();
+        assert_eq!((state, clamped), (s.state, s.clamped));
+        assert_eq!(m.energy().rates(&state), s.rates);
         // Below lmin 2.2.2's curve is negative: clamped, FISO 0.
         let short = m.actuator_length_at(0.3);
         m.sample_into(0.7, 0.5, short, 0.0, 0.0, &mut s).unwrap();

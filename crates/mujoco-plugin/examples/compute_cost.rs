@@ -37,7 +37,10 @@ fn main() {
         .collect();
     let force: Vec<f64> = (0..n).map(|i| -20.0 - (i as f64)).collect();
     let mut out = vec![0.0; inst.dim()];
-    let reps = 200_000;
+    let reps: usize = std::env::var("REPS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(200_000);
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let t = Instant::now();
@@ -58,4 +61,46 @@ fn main() {
         "Instance::compute: {best:.0} ns per call, {:.1} ns per muscle",
         best / n as f64
     );
+    println!(
+        "MuscleEnergy::rates alone: {:.1} ns per muscle",
+        rates_only()
+    );
+}
+
+/// `MuscleEnergy::rates` alone on the same kind of states, ns per muscle.
+fn rates_only() -> f64 {
+    use metab_energy::{EnergyOptions, EnergyParams, MuscleEnergy, MuscleMass, MuscleState};
+    let p = EnergyParams::new(50.0, MuscleMass::Kg(0.1)).unwrap();
+    let e = MuscleEnergy::new(&p, &EnergyOptions::default()).unwrap();
+    let states: Vec<MuscleState> = (0..50)
+        .map(|i| {
+            let x = i as f64 / 50.0;
+            MuscleState {
+                stim: 0.2 + 0.6 * x,
+                act: 0.2 + 0.6 * x,
+                lce: 0.09 + 0.03 * x,
+                lce_opt: 0.1,
+                vce: -0.05 + 0.1 * x,
+                fce: 20.0 + 50.0 * x,
+                fiso: 0.9,
+            }
+        })
+        .collect();
+    let reps: usize = std::env::var("REPS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(200_000);
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for _ in 0..reps {
+            let mut s = 0.0;
+            for st in black_box(&states) {
+                s += e.rates(st).total;
+            }
+            black_box(s);
+        }
+        best = best.min(t.elapsed().as_nanos() as f64 / reps as f64 / 50.0);
+    }
+    best
 }

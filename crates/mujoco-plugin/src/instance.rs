@@ -1,10 +1,13 @@
 //! One plugin instance compiled for a model, and its per-step evaluation (pure Rust on
 //! slices of `mjData`'s arrays).
 
+use metab_energy::{EnergyLanes, LaneRates, LaneStates};
 use metab_mujoco_map::{
     ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MapError, MappedMuscle,
-    MuscleSample,
 };
+
+/// Muscles whose energy rates are evaluated together ([`EnergyLanes`]).
+const LANES: usize = 8;
 
 use crate::config::{Config, ConfigError};
 
@@ -50,6 +53,9 @@ struct Muscle {
 #[derive(Debug, Clone)]
 pub struct Instance {
     muscles: Vec<Muscle>,
+    /// The muscles' energy models by groups of [`LANES`] (the last group padded with
+    /// copies of its first model; their results are not used).
+    lanes: Vec<EnergyLanes<LANES>>,
     nu: usize,
     names: Vec<String>,
     basal_w: f64,
@@ -158,7 +164,16 @@ impl Instance {
         if muscles.is_empty() {
             return Err(ConfigError::NoMuscles);
         }
+        let lanes = muscles
+            .chunks(LANES)
+            .map(|group| {
+                EnergyLanes::new(std::array::from_fn(|i| {
+                    *group.get(i).unwrap_or(&group[0]).map.energy()
+                }))
+            })
+            .collect();
         Ok(Instance {
+            lanes,
             nu: actuators.len(),
             names: muscles
                 .iter()
@@ -230,41 +245,69 @@ impl Instance {
     ) -> f64 {
         let n = self.nu;
         out[1..=n].fill(0.0);
-        let mut sample = MuscleSample::default();
         let (mut total, mut ha, mut hm, mut hsl, mut w) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for m in &self.muscles {
-            let id = m.id;
-            let r = match m.passive {
-                Passive::Muscle => m.map.sample_into(
-                    ctrl[id],
-                    act[m.act_adr],
-                    length[id],
-                    velocity[id],
-                    force[id],
-                    &mut sample,
-                ),
-                Passive::None => m.map.sample_with_passive(
-                    ctrl[id],
-                    act[m.act_adr],
-                    length[id],
-                    velocity[id],
-                    force[id],
-                    0.0,
-                    &mut sample,
-                ),
-            };
-            if r.is_err() {
-                sample.power_w = f64::NAN;
-                sample.rates.activation_heat = f64::NAN;
+        let mut rates = LaneRates::<LANES>::default();
+        for (group, lanes) in self.muscles.chunks(LANES).zip(&self.lanes) {
+            let mut x = [[0.0; LANES]; 7];
+            // Padding lanes: a resting muscle at optimal length.
+            for k in [2, 3, 6] {
+                x[k][group.len()..].fill(1.0);
             }
-            out[1 + id] = sample.power_w;
-            total += sample.power_w;
-            if self.terms {
+            let mut bad = [false; LANES];
+            for (lane, m) in group.iter().enumerate() {
+                let id = m.id;
+                let passive = match m.passive {
+                    Passive::Muscle => None,
+                    Passive::None => Some(0.0),
+                };
+                match m.map.state(
+                    ctrl[id],
+                    act[m.act_adr],
+                    length[id],
+                    velocity[id],
+                    force[id],
+                    passive,
+                ) {
+                    Ok((s, _)) => {
+                        for (k, v) in [s.stim, s.act, s.lce, s.lce_opt, s.vce, s.fce, s.fiso]
+                            .into_iter()
+                            .enumerate()
+                        {
+                            x[k][lane] = v;
+                        }
+                    }
+                    Err(_) => {
+                        bad[lane] = true;
+                        x[2][lane] = 1.0;
+                        x[3][lane] = 1.0;
+                    }
+                }
+            }
+            let states = LaneStates {
+                stim: &x[0],
+                act: &x[1],
+                lce: &x[2],
+                lce_opt: &x[3],
+                vce: &x[4],
+                fce: &x[5],
+                fiso: &x[6],
+            };
+            lanes.rates(&states, &mut rates);
+            for (lane, m) in group.iter().enumerate() {
                 let k = m.map.mass_kg;
-                ha += sample.rates.activation_heat * k;
-                hm += sample.rates.maintenance_heat * k;
-                hsl += sample.rates.sl_heat * k;
-                w += sample.rates.work_rate * k;
+                let power = if bad[lane] {
+                    f64::NAN
+                } else {
+                    rates.total[lane] * k
+                };
+                out[1 + m.id] = power;
+                total += power;
+                if self.terms {
+                    ha += rates.activation_heat[lane] * k;
+                    hm += rates.maintenance_heat[lane] * k;
+                    hsl += rates.sl_heat[lane] * k;
+                    w += rates.work_rate[lane] * k;
+                }
             }
         }
         let body = total + self.basal_w;
