@@ -21,25 +21,24 @@ def check(fn):
     return fn
 
 
-README_EXAMPLE = '''
-import mujoco, metab_mujoco
-metab_mujoco.load()
-xml = """<mujoco><extension><plugin plugin="metab.energy"><instance name="energy">
-  <config key="model" value="umb03"/><config key="energy" value="true"/></instance></plugin></extension>
-<worldbody><body><joint name="slide" type="slide" axis="1 0 0" range="-0.05 0.05"/>
-  <geom type="sphere" size="0.02" mass="0.5"/></body></worldbody>
-<actuator><muscle name="pull" joint="slide" force="200" lengthrange="-0.05 0.05"/></actuator>
-<sensor><plugin name="metab" instance="energy"/></sensor></mujoco>"""
-m = mujoco.MjModel.from_xml_string(xml); d = mujoco.MjData(m); d.ctrl[0] = 0.8
-for _ in range(500): mujoco.mj_step(m, d)
-print(f"{d.sensordata[0]:.2f} W now, {d.sensordata[-1]:.3f} J in {d.time:.1f} s")
-'''
+def readme_example():
+    """The python block of the README's "Use it from Python MuJoCo" section."""
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    text = open(os.path.join(root, "README.md")).read()
+    section = text[text.index("## Use it from Python MuJoCo"):]
+    block = section[section.index("```python\n") + len("```python\n"):]
+    return block[: block.index("```")]
+
+
+README_EXAMPLE = readme_example()
 
 
 @check
 def readme_example_runs_in_a_fresh_interpreter():
     r = subprocess.run([sys.executable, "-c", README_EXAMPLE], capture_output=True,
                        text=True, timeout=120)
+    assert len(README_EXAMPLE.strip().splitlines()) <= 12, README_EXAMPLE
     assert r.returncode == 0, r.stderr
     watts, _, joules = r.stdout.split()[0], None, r.stdout.split()[3]
     assert float(watts) > 0 and float(joules) > 0, r.stdout
