@@ -38,9 +38,11 @@
 #![warn(missing_docs)]
 
 mod curve;
+mod file;
 mod muscle;
 
 pub use curve::{force_length_2_2_2, force_length_3, passive_2_2_2, CurveVersion, MJ_MINVAL};
+pub use file::{AdapterOptions, FileError, MuscleTable};
 pub use muscle::{
     ActuatorEntry, ActuatorParams, BadInput, Defaults, EntryMass, MapError, MappedMuscle,
     MuscleSample, VmaxBasis, GAIN_PARAMS,
