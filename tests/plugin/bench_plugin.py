@@ -13,6 +13,7 @@ alike). Prints the mj_step time of each, the plugin's cost per step and per musc
 step (ns), and as % of the plain mj_step.
 """
 
+import os
 import sys
 import time
 
@@ -22,7 +23,7 @@ import mujoco
 PLUGIN = sys.argv[1]
 JOINTS = 25
 STEPS = 200
-ROUNDS = 41
+ROUNDS = int(os.environ.get("ROUNDS", "41"))
 
 
 def model_xml(sensor):

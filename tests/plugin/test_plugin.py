@@ -222,6 +222,8 @@ BAD = {
     "mass_negative": (cfg(mass="elbow_flexor:-0.1"), "attribute `mass`: actuator `elbow_flexor`"),
     "mass_unknown": (cfg(mass="nobody:0.1"), "attribute `mass`: actuator `nobody`"),
     "terms": (cfg(terms="maybe"), "attribute `terms`"),
+    "muscles_missing": (cfg(muscles="/nonexistent/m.toml"), "attribute `muscles`: cannot read"),
+    "muscles_and_ft": (cfg(muscles=ARM_TOML, ft="elbow_flexor:40"), "attribute `muscles`: give either"),
 }
 
 
@@ -265,17 +267,16 @@ def through_mjspec():
 
 def compare_with_cli(xml_path, label):
     """Runs the arm schedule with `metab mujoco-muscles` (MuJoCo 2.2.2) and the plugin
-    (3.17) on the model at `xml_path`, fibre types and masses as the CLI resolved them;
-    writes target/plugin/compare-2.2-LABEL.json and returns the report."""
+    (3.17) on the model at `xml_path`, both reading the same per-actuator TOML (the
+    plugin through its `muscles` attribute); writes target/plugin/compare-2.2-LABEL.json
+    and returns the report."""
     out = subprocess.run(
         [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", xml_path],
         capture_output=True, text=True, check=True,
     )
     cli = json.loads(out.stdout)
-    ft = " ".join(f"{mm['name']}:{mm['ft_percent']}" for mm in cli["muscles"])
-    mass = " ".join(f"{mm['name']}:{mm['mass_kg']!r}" for mm in cli["muscles"])
     m = mujoco.MjModel.from_xml_string(
-        arm_xml(cfg(ft=ft, mass=mass, terms="true", energy="true"), path=xml_path)
+        arm_xml(cfg(muscles=ARM_TOML, terms="true", energy="true"), path=xml_path)
     )
     d = mujoco.MjData(m)
     e_total, e_act, e_terms = run(m, d, cli["steps"])

@@ -3,11 +3,12 @@
 use std::collections::BTreeMap;
 
 use metab_energy::{Bhargava04Shortening, EnergyModel, EnergyOptions};
-use metab_mujoco_map::VmaxBasis;
+use metab_mujoco_map::{MuscleTable, VmaxBasis};
 use thiserror::Error;
 
 /// The attributes the plugin declares to MuJoCo, in order.
-pub const ATTRIBUTES: [&str; 9] = [
+pub const ATTRIBUTES: [&str; 10] = [
+    "muscles",
     "model",
     "aerobic_factor",
     "basal",
@@ -69,6 +70,11 @@ pub struct Config {
     pub terms: bool,
     /// Whether the integrated energy (J, plugin state) comes last.
     pub energy_out: bool,
+    /// The per-actuator TOML file of `metab mujoco-muscles --muscles` (attribute
+    /// `muscles`, a path), when given: its `[energy]`, `[adapter]`, `[defaults]` and
+    /// `[actuators.NAME]` replace `model`, `aerobic_factor`, `vmax_basis`, `ft`,
+    /// `ft_default` and `mass`.
+    pub table: Option<MuscleTable>,
 }
 
 fn attr(attribute: &'static str, problem: impl Into<String>) -> ConfigError {
@@ -160,6 +166,37 @@ impl Config {
     /// [`ConfigError`] naming the first bad attribute.
     pub fn parse(get: impl Fn(&str) -> Option<String>) -> Result<Self, ConfigError> {
         let get = |k: &str| get(k).filter(|v| !v.trim().is_empty());
+        let table = match get("muscles") {
+            None => None,
+            Some(path) => {
+                let path = path.trim();
+                if let Some(other) = [
+                    "model",
+                    "aerobic_factor",
+                    "vmax_basis",
+                    "ft",
+                    "ft_default",
+                    "mass",
+                ]
+                .into_iter()
+                .find(|k| get(k).is_some())
+                {
+                    return Err(attr(
+                        "muscles",
+                        format!(
+                            "give either the file or `{other}` (the file's [energy], [adapter], \
+                             [defaults] and [actuators] set it)"
+                        ),
+                    ));
+                }
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| attr("muscles", format!("cannot read \"{path}\": {e}")))?;
+                Some(
+                    MuscleTable::from_toml_str(&text)
+                        .map_err(|e| attr("muscles", format!("{path}: {e}")))?,
+                )
+            }
+        };
         let model = match get("model") {
             None => EnergyModel::Umb03,
             Some(v) => match v.trim().to_ascii_lowercase().as_str() {
@@ -228,7 +265,21 @@ impl Config {
                 });
             }
         }
+        if let Some(t) = &table {
+            return Ok(Config {
+                energy: t.energy,
+                basal_w,
+                vmax_basis: t.adapter.vmax_basis,
+                ft: BTreeMap::new(),
+                ft_default: t.defaults.ft_percent,
+                mass: BTreeMap::new(),
+                terms: flag("terms", get("terms").as_deref())?,
+                energy_out: flag("energy", get("energy").as_deref())?,
+                table,
+            });
+        }
         Ok(Config {
+            table: None,
             energy,
             basal_w,
             vmax_basis,
@@ -281,6 +332,41 @@ mod tests {
         assert_eq!(c.mass["a"], 0.2);
         assert!(c.terms && c.energy_out);
         assert_eq!(c.vmax_basis, VmaxBasis::Umb03);
+    }
+
+    #[test]
+    fn muscles_file() {
+        let dir = std::env::temp_dir().join(format!("metab-plugin-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("good.toml");
+        std::fs::write(
+            &good,
+            "[energy]\nmodel = \"umb10\"\naerobic_factor = 1.2\n[actuators.a]\nft_percent = 30\n",
+        )
+        .unwrap();
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, "[actuators.a]\nft_percent = 130\n").unwrap();
+        let g = good.to_string_lossy().into_owned();
+        let c = parse(&[("muscles", &g), ("terms", "true")]).unwrap();
+        assert_eq!(c.energy.model, EnergyModel::Umb10);
+        assert_eq!(c.energy.aerobic_factor, 1.2);
+        assert!(c.terms);
+        assert_eq!(c.table.as_ref().unwrap().actuators["a"].ft_percent, 30.0);
+        let b = bad.to_string_lossy().into_owned();
+        for (pairs, needle) in [
+            (vec![("muscles", b.as_str())], "attribute `muscles`: "),
+            (
+                vec![("muscles", g.as_str()), ("model", "umb03")],
+                "give either the file or `model`",
+            ),
+            (vec![("muscles", "/nonexistent/x.toml")], "cannot read"),
+        ] {
+            let e = parse(&pairs).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+        let e = parse(&[("muscles", b.as_str())]).unwrap_err().to_string();
+        assert!(e.contains("ft_percent"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -90,10 +90,14 @@ impl Instance {
     pub fn new(config: &Config, actuators: &[ActuatorView]) -> Result<Self, ConfigError> {
         let measured =
             |a: &ActuatorView| a.muscle && a.muscle_bias.is_some() && a.act_adr.is_some();
-        for (attribute, names) in [
-            ("ft", config.ft.keys().collect::<Vec<_>>()),
-            ("mass", config.mass.keys().collect()),
-        ] {
+        let keyed: Vec<(&'static str, Vec<&String>)> = match &config.table {
+            Some(t) => vec![("muscles", t.actuators.keys().collect())],
+            None => vec![
+                ("ft", config.ft.keys().collect()),
+                ("mass", config.mass.keys().collect()),
+            ],
+        };
+        for (attribute, names) in keyed {
             for name in names {
                 match actuators.iter().find(|a| &a.name == name) {
                     None => {
@@ -122,9 +126,12 @@ impl Instance {
                 }
             }
         }
-        let defaults = Defaults {
-            ft_percent: config.ft_default,
-            ..Defaults::default()
+        let defaults = match &config.table {
+            Some(t) => t.defaults,
+            None => Defaults {
+                ft_percent: config.ft_default,
+                ..Defaults::default()
+            },
         };
         let mut muscles = Vec::new();
         let mut ignored = Vec::new();
@@ -133,21 +140,26 @@ impl Instance {
                 ignored.push(a.name.clone());
                 continue;
             };
-            let entry = ActuatorEntry {
-                ft_percent: config.ft.get(&a.name).copied().unwrap_or(config.ft_default),
-                mass: config
-                    .mass
-                    .get(&a.name)
-                    .map_or(EntryMass::Default, |&m| EntryMass::Kg(m)),
-            };
-            let attribute = if config.mass.contains_key(&a.name) {
-                "mass"
-            } else {
-                "ft"
+            let (entry, attribute) = match &config.table {
+                Some(t) => (t.actuators.get(&a.name).copied(), "muscles"),
+                None => (
+                    Some(ActuatorEntry {
+                        ft_percent: config.ft.get(&a.name).copied().unwrap_or(config.ft_default),
+                        mass: config
+                            .mass
+                            .get(&a.name)
+                            .map_or(EntryMass::Default, |&m| EntryMass::Kg(m)),
+                    }),
+                    if config.mass.contains_key(&a.name) {
+                        "mass"
+                    } else {
+                        "ft"
+                    },
+                ),
             };
             let map = MappedMuscle::new(
                 &a.params,
-                Some(&entry),
+                entry.as_ref(),
                 &defaults,
                 &config.energy,
                 config.vmax_basis,
@@ -203,8 +215,15 @@ impl Instance {
     /// # Errors
     /// [`ConfigError::Actuator`] naming the attribute and the unknown name.
     pub fn precheck(config: &Config, names: &[String]) -> Result<usize, ConfigError> {
-        for (attribute, keys) in [("ft", &config.ft), ("mass", &config.mass)] {
-            if let Some(name) = keys.keys().find(|k| !names.contains(k)) {
+        let keyed: Vec<(&'static str, Vec<&String>)> = match &config.table {
+            Some(t) => vec![("muscles", t.actuators.keys().collect())],
+            None => vec![
+                ("ft", config.ft.keys().collect()),
+                ("mass", config.mass.keys().collect()),
+            ],
+        };
+        for (attribute, keys) in keyed {
+            if let Some(name) = keys.into_iter().find(|k| !names.contains(k)) {
                 return Err(ConfigError::Actuator {
                     attribute,
                     actuator: name.clone(),

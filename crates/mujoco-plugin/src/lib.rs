@@ -11,6 +11,9 @@
 //! <extension>
 //!   <plugin plugin="metab.energy">
 //!     <instance name="energy">
+//!       <!-- either the TOML of `metab mujoco-muscles --muscles` ... -->
+//!       <!-- <config key="muscles" value="models/arm-muscles.toml"/> -->
+//!       <!-- ... or the same settings as attributes: -->
 //!       <config key="model" value="umb03"/>          <!-- umb10, uchida16, bhargava04 -->
 //!       <config key="aerobic_factor" value="1.5"/>   <!-- S -->
 //!       <config key="basal" value="0"/>              <!-- W added to the whole body -->
