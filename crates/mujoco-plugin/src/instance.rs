@@ -1,0 +1,456 @@
+//! One plugin instance compiled for a model, and its per-step evaluation (pure Rust on
+//! slices of `mjData`'s arrays).
+
+use metab_energy::{EnergyLanes, LaneRates, LaneStates};
+use metab_mujoco_map::{
+    ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MapError, MappedMuscle,
+};
+
+/// Muscles whose energy rates are evaluated together ([`EnergyLanes`]).
+const LANES: usize = 8;
+
+use crate::config::{Config, ConfigError};
+
+/// What the plugin reads of one actuator in `mjModel`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActuatorView {
+    /// Name (`#id` when unnamed).
+    pub name: String,
+    /// Muscle dynamics and muscle gain.
+    pub muscle: bool,
+    /// The bias: `Some(true)` muscle bias, `Some(false)` no bias, `None` another bias
+    /// (not measured).
+    pub muscle_bias: Option<bool>,
+    /// Index of its (last) activation in `mjData.act`, if it has one.
+    pub act_adr: Option<usize>,
+    /// Its gain, bias and geometry.
+    pub params: ActuatorParams,
+}
+
+/// How a muscle's passive force is known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Passive {
+    /// MuJoCo's muscle bias (worked out by the mapping).
+    Muscle,
+    /// No bias: `actuator_force` is all active.
+    None,
+}
+
+#[derive(Debug, Clone)]
+struct Muscle {
+    id: usize,
+    act_adr: usize,
+    passive: Passive,
+    map: MappedMuscle,
+}
+
+/// The layout of the sensor's output, `1 + nu + 4·terms + energy` values: whole-body power
+/// (W), each actuator's power (W, by actuator id; 0 for actuators not measured; MuJoCo
+/// asks for the sensor's size before it has compiled the actuators, so the size cannot
+/// depend on which are muscles), optionally the four terms
+/// (activation, maintenance, shortening/lengthening heat, CE work; W over all muscles),
+/// optionally the integrated whole-body energy (J, plugin state).
+#[derive(Debug, Clone)]
+pub struct Instance {
+    muscles: Vec<Muscle>,
+    /// The muscles' energy models by groups of [`LANES`] (the last group padded with
+    /// copies of its first model; their results are not used).
+    lanes: Vec<EnergyLanes<LANES>>,
+    nu: usize,
+    names: Vec<String>,
+    basal_w: f64,
+    terms: bool,
+    energy_out: bool,
+    /// Actuators not measured, for the load-time warning.
+    pub ignored: Vec<String>,
+}
+
+fn map_error(attribute: &'static str, actuator: &str, e: MapError) -> ConfigError {
+    match e {
+        MapError::Field { field, problem } => ConfigError::Actuator {
+            attribute,
+            actuator: actuator.into(),
+            problem: format!("MJCF `{field}` {problem}"),
+        },
+        other => ConfigError::Actuator {
+            attribute,
+            actuator: actuator.into(),
+            problem: other.to_string(),
+        },
+    }
+}
+
+impl Instance {
+    /// Compiles the instance: every actuator with muscle dynamics and gain (and a muscle
+    /// bias or none) is measured, with its `ft`/`mass` entries or the defaults.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an `ft`/`mass` entry naming no actuator (or one that is not
+    /// measured), MuJoCo parameters that give no muscle, or a model without muscles.
+    pub fn new(config: &Config, actuators: &[ActuatorView]) -> Result<Self, ConfigError> {
+        let measured =
+            |a: &ActuatorView| a.muscle && a.muscle_bias.is_some() && a.act_adr.is_some();
+        let keyed: Vec<(&'static str, Vec<&String>)> = match &config.table {
+            Some(t) => vec![("muscles", t.actuators.keys().collect())],
+            None => vec![
+                ("ft", config.ft.keys().collect()),
+                ("mass", config.mass.keys().collect()),
+            ],
+        };
+        for (attribute, names) in keyed {
+            for name in names {
+                match actuators.iter().find(|a| &a.name == name) {
+                    None => {
+                        let known: Vec<&str> = actuators
+                            .iter()
+                            .filter(|a| measured(a))
+                            .map(|a| a.name.as_str())
+                            .collect();
+                        return Err(ConfigError::Actuator {
+                            attribute,
+                            actuator: name.clone(),
+                            problem: format!(
+                                "is not an actuator of the model (its muscles: {})",
+                                known.join(", ")
+                            ),
+                        });
+                    }
+                    Some(a) if !measured(a) => {
+                        return Err(ConfigError::Actuator {
+                            attribute,
+                            actuator: name.clone(),
+                            problem: "is not a muscle (muscle dynamics, gain and bias)".into(),
+                        })
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+        let defaults = match &config.table {
+            Some(t) => t.defaults,
+            None => Defaults {
+                ft_percent: config.ft_default,
+                ..Defaults::default()
+            },
+        };
+        let mut muscles = Vec::new();
+        let mut ignored = Vec::new();
+        for (id, a) in actuators.iter().enumerate() {
+            let (Some(act_adr), Some(bias), true) = (a.act_adr, a.muscle_bias, a.muscle) else {
+                ignored.push(a.name.clone());
+                continue;
+            };
+            let (entry, attribute) = match &config.table {
+                Some(t) => (t.actuators.get(&a.name).copied(), "muscles"),
+                None => (
+                    Some(ActuatorEntry {
+                        ft_percent: config.ft.get(&a.name).copied().unwrap_or(config.ft_default),
+                        mass: config
+                            .mass
+                            .get(&a.name)
+                            .map_or(EntryMass::Default, |&m| EntryMass::Kg(m)),
+                    }),
+                    if config.mass.contains_key(&a.name) {
+                        "mass"
+                    } else {
+                        "ft"
+                    },
+                ),
+            };
+            let map = MappedMuscle::new(
+                &a.params,
+                entry.as_ref(),
+                &defaults,
+                &config.energy,
+                config.vmax_basis,
+                CurveVersion::Mujoco3,
+            )
+            .map_err(|e| map_error(attribute, &a.name, e))?;
+            muscles.push(Muscle {
+                id,
+                act_adr,
+                passive: if bias { Passive::Muscle } else { Passive::None },
+                map,
+            });
+        }
+        if muscles.is_empty() {
+            return Err(ConfigError::NoMuscles);
+        }
+        let lanes = muscles
+            .chunks(LANES)
+            .map(|group| {
+                EnergyLanes::new(std::array::from_fn(|i| {
+                    *group.get(i).unwrap_or(&group[0]).map.energy()
+                }))
+            })
+            .collect();
+        Ok(Instance {
+            lanes,
+            nu: actuators.len(),
+            names: muscles
+                .iter()
+                .map(|m| actuators[m.id].name.clone())
+                .collect(),
+            muscles,
+            basal_w: config.basal_w,
+            terms: config.terms,
+            energy_out: config.energy_out,
+            ignored,
+        })
+    }
+
+    /// Number of values of the sensor.
+    pub fn dim(&self) -> usize {
+        Self::dim_for(self.nu, self.terms, self.energy_out)
+    }
+
+    /// Number of values of the sensor for `nu` actuators and the output flags.
+    pub fn dim_for(nu: usize, terms: bool, energy_out: bool) -> usize {
+        1 + nu + 4 * usize::from(terms) + usize::from(energy_out)
+    }
+
+    /// Checks what can be checked before MuJoCo has compiled the actuators: every `ft`
+    /// and `mass` entry names an actuator. Returns the sensor's size.
+    ///
+    /// # Errors
+    /// [`ConfigError::Actuator`] naming the attribute and the unknown name.
+    pub fn precheck(config: &Config, names: &[String]) -> Result<usize, ConfigError> {
+        let keyed: Vec<(&'static str, Vec<&String>)> = match &config.table {
+            Some(t) => vec![("muscles", t.actuators.keys().collect())],
+            None => vec![
+                ("ft", config.ft.keys().collect()),
+                ("mass", config.mass.keys().collect()),
+            ],
+        };
+        for (attribute, keys) in keyed {
+            if let Some(name) = keys.into_iter().find(|k| !names.contains(k)) {
+                return Err(ConfigError::Actuator {
+                    attribute,
+                    actuator: name.clone(),
+                    problem: format!(
+                        "is not an actuator of the model (its actuators: {})",
+                        names.join(", ")
+                    ),
+                });
+            }
+        }
+        Ok(Self::dim_for(names.len(), config.terms, config.energy_out))
+    }
+
+    /// The measured actuators' names, in actuator order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Index of the integrated energy in the output, if it is there.
+    pub fn energy_index(&self) -> Option<usize> {
+        self.energy_out.then(|| self.dim() - 1)
+    }
+
+    /// Evaluates every muscle from `mjData`'s arrays into `out` (`dim()` values);
+    /// `energy_j` is the plugin state. Returns the whole-body power, W.
+    ///
+    /// A non-finite input (a diverged simulation, a NaN control) gives NaN outputs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute(
+        &self,
+        ctrl: &[f64],
+        act: &[f64],
+        length: &[f64],
+        velocity: &[f64],
+        force: &[f64],
+        energy_j: f64,
+        out: &mut [f64],
+    ) -> f64 {
+        let n = self.nu;
+        out[1..=n].fill(0.0);
+        let (mut total, mut ha, mut hm, mut hsl, mut w) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut rates = LaneRates::<LANES>::default();
+        for (group, lanes) in self.muscles.chunks(LANES).zip(&self.lanes) {
+            let mut x = [[0.0; LANES]; 7];
+            // Padding lanes: a resting muscle at optimal length.
+            for k in [2, 3, 6] {
+                x[k][group.len()..].fill(1.0);
+            }
+            let mut bad = [false; LANES];
+            for (lane, m) in group.iter().enumerate() {
+                let id = m.id;
+                let passive = match m.passive {
+                    Passive::Muscle => None,
+                    Passive::None => Some(0.0),
+                };
+                match m.map.state(
+                    ctrl[id],
+                    act[m.act_adr],
+                    length[id],
+                    velocity[id],
+                    force[id],
+                    passive,
+                ) {
+                    Ok((s, _)) => {
+                        for (k, v) in [s.stim, s.act, s.lce, s.lce_opt, s.vce, s.fce, s.fiso]
+                            .into_iter()
+                            .enumerate()
+                        {
+                            x[k][lane] = v;
+                        }
+                    }
+                    Err(_) => {
+                        bad[lane] = true;
+                        x[2][lane] = 1.0;
+                        x[3][lane] = 1.0;
+                    }
+                }
+            }
+            let states = LaneStates {
+                stim: &x[0],
+                act: &x[1],
+                lce: &x[2],
+                lce_opt: &x[3],
+                vce: &x[4],
+                fce: &x[5],
+                fiso: &x[6],
+            };
+            lanes.rates(&states, &mut rates);
+            for (lane, m) in group.iter().enumerate() {
+                let k = m.map.mass_kg;
+                let power = if bad[lane] {
+                    f64::NAN
+                } else {
+                    rates.total[lane] * k
+                };
+                out[1 + m.id] = power;
+                total += power;
+                if self.terms {
+                    ha += rates.activation_heat[lane] * k;
+                    hm += rates.maintenance_heat[lane] * k;
+                    hsl += rates.sl_heat[lane] * k;
+                    w += rates.work_rate[lane] * k;
+                }
+            }
+        }
+        let body = total + self.basal_w;
+        out[0] = body;
+        let mut i = n + 1;
+        if self.terms {
+            out[i..i + 4].copy_from_slice(&[ha, hm, hsl, w]);
+            i += 4;
+        }
+        if self.energy_out {
+            out[i] = energy_j;
+        }
+        body
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn muscle(name: &str) -> ActuatorView {
+        let prm = [0.75, 1.05, 200.0, 1.0, 0.5, 1.6, 1.5, 1.3, 1.2, 0.0];
+        ActuatorView {
+            name: name.into(),
+            muscle: true,
+            muscle_bias: Some(true),
+            act_adr: None,
+            params: ActuatorParams {
+                gainprm: prm,
+                biasprm: prm,
+                lengthrange: [0.1, 0.13],
+                acc0: 10.0,
+            },
+        }
+    }
+
+    fn model() -> Vec<ActuatorView> {
+        let mut motor = muscle("motor");
+        motor.muscle = false;
+        let mut a = muscle("a");
+        a.act_adr = Some(0);
+        let mut b = muscle("b");
+        b.act_adr = Some(1);
+        vec![motor, a, b]
+    }
+
+    fn config(pairs: &[(&str, &str)]) -> Config {
+        Config::parse(|k| {
+            pairs
+                .iter()
+                .find(|(key, _)| *key == k)
+                .map(|(_, v)| v.to_string())
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn outputs_sum_and_terms() {
+        let c = config(&[
+            ("terms", "true"),
+            ("energy", "true"),
+            ("basal", "10"),
+            ("ft", "a:30"),
+        ]);
+        let inst = Instance::new(&c, &model()).unwrap();
+        assert_eq!(inst.names(), ["a", "b"]);
+        assert_eq!(inst.ignored, ["motor"]);
+        assert_eq!(inst.dim(), 1 + 3 + 4 + 1);
+        let mut out = vec![0.0; inst.dim()];
+        let ctrl = [1.0, 0.5, 0.8];
+        let act = [0.4, 0.7];
+        let length = [0.0, 0.115, 0.12];
+        let velocity = [0.0, -0.05, 0.02];
+        let force = [3.0, -50.0, -80.0];
+        let p = inst.compute(&ctrl, &act, &length, &velocity, &force, 7.5, &mut out);
+        assert_eq!(p, out[0]);
+        assert_eq!(out[1], 0.0); // the motor
+        assert!((out[0] - (out[2] + out[3] + 10.0)).abs() < 1e-12);
+        let terms: f64 = out[4..8].iter().sum();
+        assert!((terms - (out[2] + out[3])).abs() < 1e-9 * out[0], "{out:?}");
+        assert_eq!(out[8], 7.5);
+        assert_eq!(inst.energy_index(), Some(8));
+        // A NaN input gives NaN, not a panic.
+        let p = inst.compute(
+            &ctrl,
+            &act,
+            &[0.0, f64::NAN, 0.12],
+            &velocity,
+            &force,
+            0.0,
+            &mut out,
+        );
+        assert!(p.is_nan() && out[2].is_nan() && out[3].is_finite());
+        let names: Vec<String> = model().iter().map(|a| a.name.clone()).collect();
+        assert_eq!(Instance::precheck(&c, &names), Ok(inst.dim()));
+        let e = Instance::precheck(&config(&[("mass", "q:1")]), &names).unwrap_err();
+        assert!(
+            e.to_string().contains("attribute `mass`: actuator `q`"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn entries_must_name_measured_muscles() {
+        for (pairs, needle) in [
+            (
+                vec![("ft", "zz:30")],
+                "attribute `ft`: actuator `zz`: is not an actuator",
+            ),
+            (
+                vec![("mass", "motor:1")],
+                "attribute `mass`: actuator `motor`: is not a muscle",
+            ),
+        ] {
+            let e = Instance::new(&config(&pairs), &model())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{e}");
+        }
+        let mut m = model();
+        m[1].params.lengthrange = [0.1, 0.1];
+        let e = Instance::new(&config(&[]), &m).unwrap_err().to_string();
+        assert!(e.contains("actuator `a`: MJCF `lengthrange`"), "{e}");
+        let e = Instance::new(&config(&[]), &m[..1]).unwrap_err();
+        assert_eq!(e, ConfigError::NoMuscles);
+    }
+}
