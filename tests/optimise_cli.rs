@@ -249,8 +249,8 @@ fn bad_solver_settings_are_refused_before_the_run_starts() {
 
 /// Issue #17, item 10: a step-duration range that excludes the EMG start's 0.55 s failed at
 /// once with "coordinate 0 = 7.500000000000015 is outside its bounds [0, 1]"; the default
-/// start now moves into the user's ranges, and an `--init` step outside them is an error
-/// that names the setting.
+/// start now moves into the user's ranges, as does an `--init` step's duration; an `--init`
+/// step outside them otherwise is an error that names the setting.
 #[test]
 fn the_default_start_adapts_to_the_ranges_and_errors_name_the_setting() {
     let dir = temp_dir("optimise-cli", "start-range");
@@ -268,26 +268,38 @@ fn the_default_start_adapts_to_the_ranges_and_errors_name_the_setting() {
         serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
     let t = best["step_duration_s"].as_f64().unwrap();
     assert!((0.40..=0.42).contains(&t), "{t}");
-    // an explicit start outside the ranges: the error speaks of the setting
+    // an explicit start whose step duration is outside: it starts at the nearer end, its
+    // switching times scaled with it; outside in another way, the error names the setting
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
-    let (code, stdout, err) = metab(
-        "walk",
-        &[
-            "optimise",
-            "--budget",
-            "36",
-            "--quiet",
-            "--out",
-            dir.join("init").to_str().unwrap(),
-            "--settings",
-            narrow.to_str().unwrap(),
-            "--init",
-            example,
-        ],
-    );
+    let init = |name: &str, settings: &std::path::Path| {
+        metab(
+            "walk",
+            &[
+                "optimise",
+                "--budget",
+                "36",
+                "--quiet",
+                "--out",
+                dir.join(name).to_str().unwrap(),
+                "--settings",
+                settings.to_str().unwrap(),
+                "--init",
+                example,
+            ],
+        )
+    };
+    let step_only = dir.join("step-only.json");
+    std::fs::write(&step_only, r#"{"step_duration_range_s": [0.40, 0.42]}"#).unwrap();
+    let (code, stdout, err) = init("init-step", &step_only);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("init-step/best.json")).unwrap())
+            .unwrap();
+    let t = best["step_duration_s"].as_f64().unwrap();
+    assert!((0.40..=0.42).contains(&t), "{t}");
+    let (code, stdout, err) = init("init-drop", &narrow);
     assert_eq!(code, 2, "{stdout}\n{err}");
-    assert!(err.contains("step_duration_range_s"), "{err}");
-    assert!(err.contains("step duration 0.58 s"), "{err}");
-    assert!(!err.contains("coordinate 0"), "{err}");
+    assert!(err.contains("hip_drop_range_m"), "{err}");
+    assert!(!err.contains("coordinate "), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -50,11 +50,10 @@ fn stages_chain_through_init_and_a_finished_chain_is_kept() {
     assert_eq!(stage2["spec"]["seed"], 3);
     let stage1 = json(&dir.join("stage1/run.json"));
     assert!(stage1["spec"]["init"].is_null());
-    // both stages prescribe the step time; the first tracks Winter, the second is the CoT
-    for run in [&stage1, &stage2] {
-        let range = &run["spec"]["settings"]["step_duration_range_s"];
-        assert_eq!(range, &serde_json::json!([0.55, 0.552]), "{range}");
-    }
+    // stage 1 tracks Winter with room above the step time, stage 2 holds it for the CoT
+    let range = |run: &serde_json::Value| run["spec"]["settings"]["step_duration_range_s"].clone();
+    assert_eq!(range(&stage1), serde_json::json!([0.55, 0.67]));
+    assert_eq!(range(&stage2), serde_json::json!([0.55, 0.552]));
     assert_eq!(stage1["spec"]["settings"]["objective"], "track_winter");
     assert_eq!(stage2["spec"]["settings"]["objective"], "cot");
     // a step made on the calibrated muscles says so
@@ -76,7 +75,10 @@ fn bad_arguments_are_clear_errors() {
             &["--budgets", "100"][..],
             "--budgets takes two or three evaluation counts",
         ),
-        (&["--budgets", "1,two"][..], "budget 'two' is not a whole number"),
+        (
+            &["--budgets", "1,two"][..],
+            "budget 'two' is not a whole number",
+        ),
         (&["--step-time", "fast"][..], "is not a number of seconds"),
         (&["--step-time", "3"][..], "is outside 0.2-1.5 s"),
     ] {

@@ -103,6 +103,21 @@ impl StepParams {
         Ok(sp)
     }
 
+    /// The same step with duration `t` s: every switching time scaled by `t / T`, so each
+    /// muscle's pattern keeps its place as a fraction of the step (the initial state is
+    /// kept). How a step made for one step time starts a search at another.
+    pub fn with_step_duration(&self, t: f64) -> StepParams {
+        let k = t / self.step_duration_s;
+        let mut p = self.clone();
+        p.step_duration_s = t;
+        for e in p.excitations.values_mut() {
+            for s in &mut e.times_s {
+                *s = (*s * k).min(t);
+            }
+        }
+        p
+    }
+
     /// Checks the duration, the floor, that there is one valid pattern for each of the 16
     /// muscles and no other, and that the initial state is finite.
     ///
@@ -304,6 +319,23 @@ mod tests {
             notes: None,
             muscles: None,
         }
+    }
+
+    #[test]
+    fn a_new_step_duration_keeps_each_pattern_as_fractions_of_the_step() {
+        let mut p = all_off();
+        p.excitations.get_mut("soleus_r").unwrap().times_s = [0.055, 0.11, 0.275, 0.55];
+        let q = p.with_step_duration(0.44);
+        assert_eq!(q.step_duration_s, 0.44);
+        let (a, b) = (
+            &p.excitations["soleus_r"].times_s,
+            &q.excitations["soleus_r"].times_s,
+        );
+        for k in 0..4 {
+            assert!((b[k] / 0.44 - a[k] / 0.55).abs() < 1e-12, "{k}: {b:?}");
+        }
+        assert!(q.validate().is_ok());
+        assert_eq!(q.initial, p.initial);
     }
 
     #[test]

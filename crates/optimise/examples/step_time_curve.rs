@@ -92,21 +92,36 @@ fn main() -> Result<(), Error> {
     let mut runs: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('T')))
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with('T'))
+        })
         .filter_map(|p| last_stage(&p))
         .collect();
     runs.sort();
     if runs.is_empty() {
-        return Err(format!("no finished T<step time>/stage<k> searches in {}", dir.display()).into());
+        return Err(format!(
+            "no finished T<step time>/stage<k> searches in {}",
+            dir.display()
+        )
+        .into());
     }
-    let mut points = runs.iter().map(|r| point(r)).collect::<Result<Vec<_>, _>>()?;
+    let mut points = runs
+        .iter()
+        .map(|r| point(r))
+        .collect::<Result<Vec<_>, _>>()?;
     points.sort_by(|a, b| a.step_time_s.total_cmp(&b.step_time_s));
     let best = points
         .iter()
         .filter(|p| !p.fell && p.cost_of_transport_j_per_kg_m.is_finite())
-        .min_by(|a, b| a.cost_of_transport_j_per_kg_m.total_cmp(&b.cost_of_transport_j_per_kg_m))
+        .min_by(|a, b| {
+            a.cost_of_transport_j_per_kg_m
+                .total_cmp(&b.cost_of_transport_j_per_kg_m)
+        })
         .map(|p| p.step_time_s);
-    println!("step time   CoT      W/kg   objective  periodicity  step length  Winter r hip/knee/ankle");
+    println!(
+        "step time   CoT      W/kg   objective  periodicity  step length  Winter r hip/knee/ankle"
+    );
     for p in &points {
         let g = p.gait.as_ref();
         println!(
@@ -121,7 +136,11 @@ fn main() -> Result<(), Error> {
                 "{:.2}/{:.2}/{:.2}",
                 g.winter.hip.r, g.winter.knee.r, g.winter.ankle.r
             )),
-            if Some(p.step_time_s) == best { "   <- lowest CoT" } else { "" },
+            if Some(p.step_time_s) == best {
+                "   <- lowest CoT"
+            } else {
+                ""
+            },
         );
     }
     let table = serde_json::json!({

@@ -226,18 +226,31 @@ impl RunSpec {
     }
 
     /// The starting point in the unit box: [`init`](Self::init) if given, else the EMG
-    /// start.
+    /// start. An `init` step whose duration lies outside `step_duration_range_s` starts at
+    /// the nearer end of the range, its switching times scaled with it
+    /// ([`StepParams::with_step_duration`]), as the EMG start does.
     ///
     /// # Errors
-    /// An `init` step outside the problem's ranges (e.g. a step duration outside
-    /// `step_duration_range_s`), or bad EMG start values.
+    /// An `init` step otherwise outside the problem's ranges (e.g. its initial state), or
+    /// bad EMG start values.
     pub fn start(&self, problem: &WalkProblem) -> Result<Vec<f64>, OptimiseError> {
         match &self.init {
-            Some(p) => problem.encode(p).map_err(|e| {
-                OptimiseError::InvalidConfig(format!(
+            Some(p) => {
+                let [lo, hi] = self.settings.step_duration_range_s;
+                let t = p.step_duration_s.clamp(lo.min(hi), hi.max(lo));
+                let fitted;
+                let p = if t == p.step_duration_s {
+                    p
+                } else {
+                    fitted = p.with_step_duration(t);
+                    &fitted
+                };
+                problem.encode(p).map_err(|e| {
+                    OptimiseError::InvalidConfig(format!(
                     "the initial step (--init) does not fit this problem's ranges (--settings): {e}"
                 ))
-            }),
+                })
+            }
             None => problem.emg_start(
                 self.start_step_s,
                 self.start_amplitudes[0],
