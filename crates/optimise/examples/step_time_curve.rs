@@ -75,7 +75,7 @@ fn point(run: &Path) -> Result<Point, Error> {
         evaluations: summary.evaluations,
         wall_s: summary.wall_s,
         objective: e.cost,
-        terms: e.terms.to_vec(),
+        terms: e.terms.map(|t| t.to_vec()).unwrap_or_default(),
         cost_of_transport_j_per_kg_m: o.cost_of_transport_j_per_kg_m,
         metabolic_rate_w_per_kg: o.metabolic_rate_w_per_kg,
         mean_speed_m_per_s: o.mean_speed_m_per_s,
