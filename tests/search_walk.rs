@@ -30,7 +30,7 @@ fn stages_chain_through_init_and_a_finished_chain_is_kept() {
         "--out",
         out,
         "--budgets",
-        "36,36",
+        "36,36,36",
         "--step-time",
         "0.55",
         "--seed",
@@ -54,16 +54,20 @@ fn stages_chain_through_init_and_a_finished_chain_is_kept() {
     let range = |run: &serde_json::Value| run["spec"]["settings"]["step_duration_range_s"].clone();
     assert_eq!(range(&stage1), serde_json::json!([0.55, 0.67]));
     assert_eq!(range(&stage2), serde_json::json!([0.55, 0.552]));
+    let stage3 = json(&dir.join("stage3/run.json"));
+    assert_eq!(range(&stage3), serde_json::json!([0.55, 0.552]));
+    assert_eq!(stage3["spec"]["settings"]["objective"], "cot");
+    assert_eq!(stage3["spec"]["init"], json(&dir.join("stage2/best.json")));
     assert_eq!(stage1["spec"]["settings"]["objective"], "track_winter");
-    assert_eq!(stage2["spec"]["settings"]["objective"], "cot");
+    assert_eq!(stage2["spec"]["settings"]["objective"], "track_winter");
     // a step made on the calibrated muscles says so
-    assert_eq!(json(&dir.join("stage2/best.json"))["muscles"], "calibrated");
+    assert_eq!(json(&dir.join("stage3/best.json"))["muscles"], "calibrated");
     // the same command again keeps both stages as they are
-    let best = std::fs::read(dir.join("stage2/best.json")).unwrap();
+    let best = std::fs::read(dir.join("stage3/best.json")).unwrap();
     let (code, stdout, err) = search_walk(&args);
     assert_eq!(code, 0, "{stdout}\n{err}");
-    assert_eq!(stdout.matches("done earlier").count(), 2, "{stdout}");
-    assert_eq!(std::fs::read(dir.join("stage2/best.json")).unwrap(), best);
+    assert_eq!(stdout.matches("done earlier").count(), 3, "{stdout}");
+    assert_eq!(std::fs::read(dir.join("stage3/best.json")).unwrap(), best);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -73,10 +77,10 @@ fn bad_arguments_are_clear_errors() {
         (&["--bogus"][..], "unknown argument '--bogus'"),
         (
             &["--budgets", "100"][..],
-            "--budgets takes two or three evaluation counts",
+            "--budgets takes three or four evaluation counts",
         ),
         (
-            &["--budgets", "1,two"][..],
+            &["--budgets", "1,2,two"][..],
             "budget 'two' is not a whole number",
         ),
         (&["--step-time", "fast"][..], "is not a number of seconds"),

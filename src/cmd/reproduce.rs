@@ -83,6 +83,19 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         super::reproduce_walk::run(&gait, args.muscles.as_deref(), args.out.as_deref())
             .context("running the walking step")?;
     result.report.sections.push(walk_section);
+    if let Some(g) = &walking.gait_metrics {
+        result
+            .report
+            .sections
+            .push(super::reproduce_walk::gait_section(g));
+    }
+    let curve = super::reproduce_walk::step_time_curve(std::path::Path::new(
+        super::reproduce_walk::STEP_TIME_CURVE,
+    ))?;
+    let curve_fig = curve.map(|(section, fig)| {
+        result.report.sections.push(section);
+        fig
+    });
     let mut json = serde_json::to_value(&result).context("serialising the results")?;
     json["walking"] = serde_json::to_value(&walking).context("serialising the walking step")?;
 
@@ -105,7 +118,13 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         let md = super::reproduce_walk::markdown(&result.report);
         metab_runlog::export::write_to_file(&md_path, |w| Ok(w.write_all(md.as_bytes())?))
             .with_context(|| format!("cannot write {}", md_path.display()))?;
-        let plots = result.write_plots(dir).context("writing plots")?;
+        let mut plots = result.write_plots(dir).context("writing plots")?;
+        if let Some(fig) = &curve_fig {
+            let path = dir.join("step-time-curve.svg");
+            fig.write_svg(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            plots.push(path);
+        }
         eprintln!("wrote {}", md_path.display());
         eprintln!("wrote {}", json_path.display());
         for p in plots {

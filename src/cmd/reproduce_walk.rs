@@ -36,6 +36,8 @@ pub struct Walking {
     pub log: Option<String>,
     /// The plots, if written.
     pub plots: Vec<String>,
+    /// The step's gait metrics (against people in the `walk-gait` section).
+    pub gait_metrics: Option<metab_gait::metrics::GaitMetrics>,
 }
 
 /// Runs the walking experiment: simulates one step of `gait` (if it exists) on the default
@@ -56,6 +58,7 @@ pub fn run(
         periodicity: None,
         log: None,
         plots: Vec::new(),
+        gait_metrics: None,
     };
     if !walking.shipped {
         let section = Section {
@@ -114,6 +117,17 @@ pub fn run(
     };
     let periodicity =
         metab_optimise::problem::periodicity(&outcome.initial_state, &outcome.final_state);
+    let recorded = simulate(
+        &model,
+        &params,
+        &SimOptions {
+            record: Some(metab_gait::params::RecordOptions::default()),
+            ..SimOptions::default()
+        },
+    )
+    .with_context(|| format!("simulating {}", gait.display()))?;
+    walking.gait_metrics =
+        metab_gait::metrics::gait_metrics(&model, params.step_duration_s, &recorded).ok();
     let section = section(
         gait,
         walking.sha256.as_deref(),
@@ -286,4 +300,272 @@ pub fn markdown(report: &Report) -> String {
 /// The default gait file, as a path.
 pub fn shipped_gait() -> PathBuf {
     PathBuf::from(SHIPPED_GAIT)
+}
+
+/// Section id of the gait-against-people rows.
+pub const GAIT_SECTION_ID: &str = "walk-gait";
+
+/// The shipped step, measured as a biomechanist would: its gait metrics
+/// ([`metab_gait::metrics`]) against people's bands at 1.2 m/s (the targets of issue 14,
+/// from `shared/reference/human-gait/` and Winter 1991).
+pub fn gait_section(g: &metab_gait::metrics::GaitMetrics) -> Section {
+    let e = "Walking, gait vs people";
+    let mut rows = vec![
+        Row::info(e, "step time", "-", "0.50-0.62 s", g.step_duration_s, "s")
+            .target(Band::new(0.50, 0.62)),
+        Row::info(
+            e,
+            "step length (heel to heel)",
+            "-",
+            "0.60-0.75 m",
+            g.step_length_m,
+            "m",
+        )
+        .target(Band::new(0.60, 0.75)),
+        Row::info(
+            e,
+            "double support per step",
+            "-",
+            "0.06-0.15 s",
+            g.double_support_s,
+            "s",
+        )
+        .target(Band::new(0.06, 0.15)),
+        Row::info(
+            e,
+            "swing knee flexion peak",
+            "-",
+            "55-72 deg (Winter 65)",
+            g.swing_knee_peak_deg,
+            "deg",
+        )
+        .target(Band::new(55.0, 72.0)),
+        Row::info(
+            e,
+            "hip flexion peak",
+            "-",
+            "15-30 deg (Winter 22)",
+            g.hip_flexion_peak_deg,
+            "deg",
+        )
+        .target(Band::new(15.0, 30.0)),
+        Row::info(
+            e,
+            "hip extension peak",
+            "-",
+            "-18 to -5 deg",
+            g.hip_extension_peak_deg,
+            "deg",
+        )
+        .target(Band::new(-18.0, -5.0)),
+        Row::info(
+            e,
+            "ankle plantarflexion peak",
+            "-",
+            "about -20 deg (Winter)",
+            g.ankle_plantarflexion_peak_deg,
+            "deg",
+        ),
+    ];
+    for (name, fit, rms_max) in [
+        ("hip", &g.winter.hip, 8.0),
+        ("knee", &g.winter.knee, 10.0),
+        ("ankle", &g.winter.ankle, 8.0),
+    ] {
+        let r_min = if name == "ankle" { 0.70 } else { 0.90 };
+        rows.push(
+            Row::info(
+                e,
+                format!("{name} angle vs Winter's mean: r"),
+                "-",
+                format!(">= {r_min:.2}"),
+                fit.r,
+                "",
+            )
+            .target(Band::new(r_min, 1.0)),
+        );
+        rows.push(
+            Row::info(
+                e,
+                format!("{name} angle vs Winter's mean: RMS"),
+                "-",
+                format!("<= {rms_max:.0} deg"),
+                fit.rms_deg,
+                "deg",
+            )
+            .target(Band::new(0.0, rms_max)),
+        );
+    }
+    if let Some(grf) = &g.grf {
+        rows.push(
+            Row::info(
+                e,
+                "vertical GRF, first peak",
+                "-",
+                "1.0-1.3 BW",
+                grf.first_peak_bw,
+                "BW",
+            )
+            .target(Band::new(1.0, 1.3)),
+        );
+        rows.push(
+            Row::info(
+                e,
+                "vertical GRF, mid-stance minimum",
+                "-",
+                "<= 0.9 BW",
+                grf.midstance_min_bw,
+                "BW",
+            )
+            .target(Band::new(0.0, 0.9)),
+        );
+        rows.push(Row::info(
+            e,
+            "vertical GRF, second peak",
+            "-",
+            "1.0-1.3 BW",
+            grf.second_peak_bw,
+            "BW",
+        ));
+    }
+    let active = g
+        .muscle_groups
+        .iter()
+        .filter(|m| m.peak_act >= 0.05 && m.peak_near_window)
+        .count();
+    rows.push(
+        Row::info(
+            e,
+            "muscle groups active (peak ACT >= 0.05) near their EMG window",
+            "-",
+            "8 of 8 (Perry)",
+            active as f64,
+            "of 8",
+        )
+        .target(Band::new(7.0, 8.0)),
+    );
+    Section {
+        id: GAIT_SECTION_ID.into(),
+        title: "Walking: the shipped step against people's gait at 1.2 m/s".into(),
+        protocol: format!(
+            "The first step of the shipped gait as one right-leg cycle (bilateral symmetry), \
+             {} samples; definitions in metab_gait::metrics. Bands: shared/reference/human-gait \
+             (gait-temporal, normal-gait-peaks), Winter (1991), Perry (1992).",
+            g.samples
+        ),
+        rows,
+        notes: Vec::new(),
+    }
+}
+
+/// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
+/// written by `crates/optimise/examples/step_time_curve.rs`).
+pub const STEP_TIME_CURVE: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/models/step-time-curve.json");
+
+/// One point of the shipped curve (the fields the report reads).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct CurvePoint {
+    /// Prescribed step time, s.
+    pub step_time_s: f64,
+    /// Cost of transport of the best step found at it, J/(kg·m).
+    pub cost_of_transport_j_per_kg_m: f64,
+    /// Whether it fell.
+    pub fell: bool,
+}
+
+/// The shipped curve file.
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct Curve {
+    /// The points, by step time.
+    pub points: Vec<CurvePoint>,
+}
+
+/// People's step time at 1.2 m/s used for the curve's target band, s.
+pub const HUMAN_STEP_TIME_BAND_S: [f64; 2] = [0.50, 0.62];
+
+/// The cost-of-transport-vs-step-time rows and figure from `path` (none if it is absent).
+///
+/// # Errors
+/// A file that exists but does not parse, or holds no point that walked.
+pub fn step_time_curve(
+    path: &Path,
+) -> anyhow::Result<Option<(Section, metab_reproduce::plot::Figure)>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let curve: Curve =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let walked: Vec<&CurvePoint> = curve
+        .points
+        .iter()
+        .filter(|p| !p.fell && p.cost_of_transport_j_per_kg_m.is_finite())
+        .collect();
+    let best = walked
+        .iter()
+        .min_by(|a, b| {
+            a.cost_of_transport_j_per_kg_m
+                .total_cmp(&b.cost_of_transport_j_per_kg_m)
+        })
+        .with_context(|| format!("{}: no point that walked", path.display()))?;
+    let e = "CoT vs prescribed step time";
+    let mut rows: Vec<Row> = walked
+        .iter()
+        .map(|p| {
+            Row::info(
+                e,
+                format!("cost of transport at a {:.2} s step", p.step_time_s),
+                "-",
+                "-",
+                p.cost_of_transport_j_per_kg_m,
+                "J/(kg·m)",
+            )
+        })
+        .collect();
+    let [lo, hi] = HUMAN_STEP_TIME_BAND_S;
+    rows.push(
+        Row::info(
+            e,
+            "step time of the lowest cost of transport",
+            "people walk at their cheapest cadence",
+            format!("{lo:.2}-{hi:.2} s (people at 1.2 m/s)"),
+            best.step_time_s,
+            "s",
+        )
+        .target(Band::new(lo, hi)),
+    );
+    let (xs, ys): (Vec<f64>, Vec<f64>) = walked
+        .iter()
+        .map(|p| (p.step_time_s, p.cost_of_transport_j_per_kg_m))
+        .unzip();
+    let ymax = ys.iter().copied().fold(0.0, f64::max) * 1.05;
+    let plot = metab_reproduce::plot::Plot::new(
+        "cost of transport against prescribed step time, 1.2 m/s",
+        "step time (s)",
+        "cost of transport (J/(kg·m))",
+    )
+    .series("best step found at each step time", &xs, &ys)
+    .styled(
+        "people's step time at 1.2 m/s",
+        &[lo, lo, hi, hi],
+        &[0.0, ymax, ymax, 0.0],
+        metab_reproduce::plot::Style::Dashed,
+    )
+    .size(640.0, 420.0);
+    let fig = metab_reproduce::plot::Figure::new("Cost of transport vs step time", 1).plot(plot);
+    let section = Section {
+        id: "walk-step-time".into(),
+        title: "Walking: cost of transport against prescribed step time".into(),
+        protocol: format!(
+            "One scripts/search-walk per step time (seed, budgets and muscles the same; stage 2 \
+             holds the step time to [T, T + 0.002] s), read from {}. One seed per step time: \
+             the curve is each search's best, not a proven minimum.",
+            path.display()
+        ),
+        rows,
+        notes: Vec::new(),
+    };
+    Ok(Some((section, fig)))
 }
