@@ -2,7 +2,7 @@
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn metab(args: &[&str]) -> (i32, String, String) {
     common::metab("reproduce", args)
@@ -69,9 +69,17 @@ fn json_and_out_dir_hold_every_result_and_plot() {
     let sections = v["report"]["sections"].as_array().unwrap();
     let ids: Vec<&str> = sections.iter().map(|s| s["id"].as_str().unwrap()).collect();
     assert_eq!(ids[..4], ["fig1", "fig2", "fig3", "fig4"]);
-    // The walking rows come last; without a shipped gait they say so and have no rows.
-    let walk = sections.last().unwrap();
-    assert_eq!(walk["id"], "walk");
+    // The walking rows follow the figures (then the gait against people and the
+    // step-time curve); without a shipped gait they say so and have no rows.
+    assert_eq!(ids[4], "walk");
+    let walk = &sections[4];
+    if v["walking"]["shipped"] == true {
+        assert_eq!(ids.get(5), Some(&"walk-gait"), "{ids:?}");
+    }
+    let curve_shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models/step-time-curve.json")
+        .exists();
+    assert_eq!(ids.contains(&"walk-step-time"), curve_shipped, "{ids:?}");
     if v["walking"]["shipped"] == false {
         assert!(walk["rows"].as_array().unwrap().is_empty());
         assert!(walk["protocol"]
@@ -110,7 +118,11 @@ fn json_and_out_dir_hold_every_result_and_plot() {
         })
         .count();
     assert_eq!(md_rows, rows, "one markdown row per report row");
-    for f in ["fig1.svg", "fig2.svg", "fig3.svg", "fig4.svg"] {
+    let mut svgs = vec!["fig1.svg", "fig2.svg", "fig3.svg", "fig4.svg"];
+    if curve_shipped {
+        svgs.push("step-time-curve.svg");
+    }
+    for f in svgs {
         let svg = std::fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(
             svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),

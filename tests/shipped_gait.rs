@@ -41,6 +41,20 @@ fn shipped_walk_1_2_replays_to_its_provenance_exactly() {
         assert_eq!(got.to_bits(), want.to_bits(), "{key}: {got} vs {want}");
     }
     assert_eq!(sim["fell_at_s"], replay["fell_at_s"]);
+    // the gait metrics too, on the muscle set the file names (as the provenance says)
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&gait).unwrap()).unwrap();
+    assert_eq!(file["muscles"], prov["muscles"], "muscle set of the step");
+    for key in [
+        "step_duration_s",
+        "step_length_m",
+        "double_support_s",
+        "swing_knee_peak_deg",
+    ] {
+        let (got, want) = (&sim["gait"][key], &prov["gait"][key]);
+        assert_eq!(got, want, "gait {key}");
+    }
+    assert_eq!(sim["gait"]["winter"], prov["gait"]["winter"]);
     assert_eq!(sim["non_foot_contact"], replay["non_foot_contact"]);
     // Physics sanity of what is shipped, whatever the targets: a step forward at about
     // the commanded speed, nothing but the feet on the ground, no fall.

@@ -90,7 +90,7 @@ fn main() -> Result<(), Error> {
             summaries[0].seed,
             settings.step_duration_range_s[0],
             budgets.join(","),
-            if dirs.len() > 2 { " --free" } else { "" },
+            if dirs.len() > 3 { " --free" } else { "" },
         )
     } else {
         summary.command.clone()
