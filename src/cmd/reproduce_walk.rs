@@ -559,7 +559,7 @@ pub fn step_time_curve(
         id: "walk-step-time".into(),
         title: "Walking: cost of transport against prescribed step time".into(),
         protocol: format!(
-            "One scripts/search-walk per step time (seed, budgets and muscles the same; stage 2 \
+            "One scripts/search-walk per step time (seed, budgets and muscles the same; stages 2 and 3 \
              holds the step time to [T, T + 0.002] s), read from {}. One seed per step time: \
              the curve is each search's best, not a proven minimum.",
             path.display()
