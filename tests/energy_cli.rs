@@ -16,7 +16,9 @@ fn run_energy_bytes(args: &[&str], stdin: &[u8]) -> (i32, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("metab runs");
-    child.stdin.take().unwrap().write_all(stdin).unwrap();
+    // a refused command line exits before reading its input: a broken pipe here is not
+    // the test's concern (the exit code and output below are)
+    let _ = child.stdin.take().unwrap().write_all(stdin);
     let out = child.wait_with_output().unwrap();
     (
         out.status.code().unwrap_or(-1),
