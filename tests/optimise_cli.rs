@@ -59,10 +59,9 @@ fn bad_problem_options_are_clear_errors() {
     std::fs::write(&reversed, r#"{"step_duration_range_s": [0.7, 0.4]}"#).unwrap();
     let unknown = dir.join("unknown.json");
     std::fs::write(&unknown, r#"{"step_duration": [0.4, 0.7]}"#).unwrap();
-    let narrow = dir.join("narrow.json");
-    std::fs::write(&narrow, r#"{"step_duration_range_s": [0.60, 0.65]}"#).unwrap();
-    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-example.json");
-    let cases: [(&[&str], &str); 8] = [
+    // (an --init step outside the step-duration range starts inside it:
+    // the_default_start_adapts_to_the_ranges_and_errors_name_the_setting)
+    let cases: [(&[&str], &str); 7] = [
         (&["--settings", "/nonexistent.json"], "--settings"),
         (
             &["--settings", reversed.to_str().unwrap()],
@@ -78,11 +77,6 @@ fn bad_problem_options_are_clear_errors() {
         (
             &["--diagonal-generations", "some"],
             "expected a number of generations or \"all\"",
-        ),
-        // the example's 0.55 s step lies outside [0.60, 0.65]
-        (
-            &["--settings", narrow.to_str().unwrap(), "--init", example],
-            "does not fit",
         ),
     ];
     for (args, needle) in cases {

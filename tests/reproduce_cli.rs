@@ -69,12 +69,15 @@ fn json_and_out_dir_hold_every_result_and_plot() {
     let sections = v["report"]["sections"].as_array().unwrap();
     let ids: Vec<&str> = sections.iter().map(|s| s["id"].as_str().unwrap()).collect();
     assert_eq!(ids[..4], ["fig1", "fig2", "fig3", "fig4"]);
-    // The walking rows follow the figures (then the gait against people and the
+    // The walking rows come after the experiments (then the gait against people and the
     // step-time curve); without a shipped gait they say so and have no rows.
-    assert_eq!(ids[4], "walk");
-    let walk = &sections[4];
+    let w = ids
+        .iter()
+        .position(|id| *id == "walk")
+        .expect("a walk section");
+    let walk = &sections[w];
     if v["walking"]["shipped"] == true {
-        assert_eq!(ids.get(5), Some(&"walk-gait"), "{ids:?}");
+        assert_eq!(ids.get(w + 1), Some(&"walk-gait"), "{ids:?}");
     }
     let curve_shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("models/step-time-curve.json")
