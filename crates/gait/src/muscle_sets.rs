@@ -1,7 +1,7 @@
 //! The named muscle parameter sets of the gait model.
 //!
-//! * `shipped` (also `default`): `models/muscles.json`, the parameters every shipped gait
-//!   was found with (built into `metab-muscle`); the default everywhere.
+//! * `shipped` (also `default`): `models/muscles.json` (built into `metab-muscle`); the
+//!   default wherever neither `--muscles` nor the step file names a set.
 //! * `calibrated`: `models/muscles-calibrated.json`, the shipped set with each group's
 //!   tendon slack length (and nothing else) changed so that the active fibre lengths over
 //!   Winter's gait lie in 0.70–1.05 LCEOPT inside each group's EMG window (issue 14); every
@@ -97,6 +97,25 @@ impl MuscleSetName {
             }
         }
     }
+}
+
+/// The gait model (the repository's `models/gait2d.xml`) on the muscle set a step file
+/// names (its `muscles`; the shipped set when it names none): how to replay a step as it
+/// was made.
+///
+/// # Errors
+/// [`GaitError`] if the named set or the model does not load.
+pub fn model_for_step(p: &crate::StepParams) -> Result<GaitModel, GaitError> {
+    let set = match p.muscles.as_deref().and_then(MuscleSetName::from_name) {
+        Some(n) => n.load()?,
+        None => MuscleSetName::Shipped.load()?,
+    };
+    GaitModel::load_matching_contact(
+        crate::DEFAULT_MODEL_PATH,
+        &set,
+        crate::GaitOptions::default(),
+        None,
+    )
 }
 
 impl std::fmt::Display for MuscleSetName {

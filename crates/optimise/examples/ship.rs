@@ -11,9 +11,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use metab_gait::metrics::gait_metrics;
-use metab_gait::muscle_sets::MuscleSource;
+use metab_gait::muscle_sets::model_for_step;
 use metab_gait::params::RecordOptions;
-use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{simulate, SimOptions, StepParams};
 use metab_optimise::driver::{Budget, Manifest, RunSummary};
 use metab_optimise::WalkProblem;
 
@@ -108,14 +108,8 @@ fn main() -> Result<(), Error> {
             })
         })
         .collect();
-    // the step's own muscle set (best.json names it), the last stage's problem settings
-    let muscles = MuscleSource::parse(params.muscles.as_deref().unwrap_or("shipped")).load()?;
-    let model = Arc::new(GaitModel::load_matching_contact(
-        DEFAULT_MODEL_PATH,
-        &muscles,
-        GaitOptions::default(),
-        None,
-    )?);
+    // the step's own muscle set (best.json names it)
+    let model = Arc::new(model_for_step(&params)?);
     let o = simulate(&model, &params, &SimOptions::default())?;
     let recorded = simulate(
         &model,

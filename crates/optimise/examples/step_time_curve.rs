@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use metab_gait::metrics::{gait_metrics, GaitMetrics};
-use metab_gait::muscle_sets::MuscleSource;
+use metab_gait::muscle_sets::model_for_step;
 use metab_gait::params::RecordOptions;
-use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{simulate, SimOptions, StepParams};
 use metab_optimise::driver::{Manifest, RunSummary};
 use metab_optimise::WalkProblem;
 use serde::Serialize;
@@ -54,13 +54,8 @@ fn point(run: &Path) -> Result<Point, Error> {
     let summary: RunSummary = read_json(&run.join("summary.json"))?;
     let manifest: Manifest = read_json(&run.join("run.json"))?;
     let params = StepParams::from_path(run.join("best.json"))?;
-    let muscles = MuscleSource::parse(params.muscles.as_deref().unwrap_or("shipped")).load()?;
-    let model = Arc::new(GaitModel::load_matching_contact(
-        DEFAULT_MODEL_PATH,
-        &muscles,
-        GaitOptions::default(),
-        None,
-    )?);
+    // the step's own muscle set (best.json names it)
+    let model = Arc::new(model_for_step(&params)?);
     let opts = SimOptions {
         record: Some(RecordOptions::default()),
         ..SimOptions::default()
