@@ -406,6 +406,14 @@ fn mujoco_muscles_refuses_what_would_hang_and_names_the_real_cause() {
     let (code, _, err) = run(&models.join("arm.xml"), &ctrl, &["--duration", "1e9"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("steps"), "{err}");
+    // above 10^6 steps (a CSV ending at a huge time ran past the fuzz's 10 s): refused
+    // unless asked for with --long (not run here: minutes of CPU)
+    let (code, _, err) = run(&models.join("arm.xml"), &ctrl, &["--duration", "4000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("2.000e6 steps") && err.contains("--long"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

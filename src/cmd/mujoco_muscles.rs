@@ -55,6 +55,10 @@ pub struct MujocoMusclesArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// Allow a run of more than 10^6 steps (refused otherwise; at most 10^9); its step count
+    /// is printed first.
+    #[arg(long)]
+    long: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -146,6 +150,15 @@ pub fn run(args: MujocoMusclesArgs) -> anyhow::Result<ExitCode> {
         "{duration} s at a {dt} s timestep is {steps:.3e} steps, more than the {MAX_STEPS:e} \
          this command runs: shorten --duration (or the control CSV)"
     );
+    if steps > MAX_UNASKED_STEPS {
+        anyhow::ensure!(
+            args.long,
+            "{duration} s at a {dt} s timestep is {steps:.3e} steps, more than the \
+             {MAX_UNASKED_STEPS:e} mujoco-muscles runs unasked: shorten --duration (or the \
+             control CSV), or pass --long"
+        );
+        eprintln!("mujoco-muscles: {steps:.3e} steps ({duration} s at {dt} s); Ctrl-C stops it");
+    }
     let steps = steps as u64;
     let mut meter = EnergyMeter::new(set);
     let mut data = Data::new(&model)?;
@@ -165,3 +178,7 @@ pub fn run(args: MujocoMusclesArgs) -> anyhow::Result<ExitCode> {
 /// The most steps one `metab mujoco-muscles` run takes (10^9: hours of CPU); more is refused
 /// rather than left running (issue #17, item 3).
 const MAX_STEPS: f64 = 1e9;
+
+/// The most steps a run takes without `--long` (10^6: seconds on the shipped arm model; a
+/// mutated control CSV ending at a huge time ran past the fuzz harness's 10 s limit).
+const MAX_UNASKED_STEPS: f64 = 1e6;
