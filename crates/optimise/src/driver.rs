@@ -710,17 +710,7 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
                 }
                 Err(e) => return Err(run_err(e)),
             };
-            let interrupted = matches!(
-                res.state.get_termination_reason(),
-                Some(TerminationReason::Interrupt)
-            );
-            if interrupted {
-                // Saved as not terminated: argmin's executor reloads this file on resume and
-                // would stop at once on a terminated state.
-                let mut st = res.state.clone();
-                st.clear_termination();
-                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
-            }
+            let interrupted = resave_if_interrupted(&checkpoint, &res.solver, &res.state)?;
             let reason = match res.solver.stop_reason() {
                 Some(s) if !interrupted => s.describe().to_string(),
                 _ => res
@@ -807,17 +797,7 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
                 }
                 Err(e) => return Err(run_err(e)),
             };
-            let interrupted = matches!(
-                res.state.get_termination_reason(),
-                Some(TerminationReason::Interrupt)
-            );
-            if interrupted {
-                // Saved as not terminated: argmin's executor reloads this file on resume and
-                // would stop at once on a terminated state.
-                let mut st = res.state.clone();
-                st.clear_termination();
-                Checkpoint::save(&checkpoint, &res.solver, &st).map_err(run_err)?;
-            }
+            let interrupted = resave_if_interrupted(&checkpoint, &res.solver, &res.state)?;
             let reason = res
                 .state
                 .get_termination_reason()
@@ -850,6 +830,30 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
         threads,
         load0,
     )
+}
+
+/// Whether argmin's executor stopped the search on Ctrl-C; if so the checkpoint is saved
+/// again as not terminated: the executor reloads this file on resume and would stop at
+/// once on a terminated state.
+fn resave_if_interrupted<S, I>(
+    cp: &RunCheckpoint,
+    solver: &S,
+    state: &I,
+) -> Result<bool, OptimiseError>
+where
+    S: Serialize + serde::de::DeserializeOwned,
+    I: State + Clone + ClearTermination + Serialize + serde::de::DeserializeOwned,
+{
+    let interrupted = matches!(
+        state.get_termination_reason(),
+        Some(TerminationReason::Interrupt)
+    );
+    if interrupted {
+        let mut st = state.clone();
+        st.clear_termination();
+        Checkpoint::save(cp, solver, &st).map_err(|e| OptimiseError::Run(format!("{e:#}")))?;
+    }
+    Ok(interrupted)
 }
 
 /// How a search ended, before its result files are written.
