@@ -89,8 +89,12 @@ pub fn run(
         ..ModelSource::shipped()
     };
     let model = source.load()?;
-    // One step, the paper's protocol; a fall stops it (and is reported).
-    let opts = SimOptions::default();
+    // One step, the paper's protocol; a fall stops it (and is reported). Recorded: the gait
+    // metrics need the trajectory (a run log records its own).
+    let opts = SimOptions {
+        record: Some(metab_gait::params::RecordOptions::default()),
+        ..SimOptions::default()
+    };
     let outcome = match out {
         Some(dir) => {
             let stem = gait
@@ -117,17 +121,8 @@ pub fn run(
     };
     let periodicity =
         metab_optimise::problem::periodicity(&outcome.initial_state, &outcome.final_state);
-    let recorded = simulate(
-        &model,
-        &params,
-        &SimOptions {
-            record: Some(metab_gait::params::RecordOptions::default()),
-            ..SimOptions::default()
-        },
-    )
-    .with_context(|| format!("simulating {}", gait.display()))?;
     walking.gait_metrics =
-        metab_gait::metrics::gait_metrics(&model, params.step_duration_s, &recorded).ok();
+        metab_gait::metrics::gait_metrics(&model, params.step_duration_s, &outcome).ok();
     let section = section(
         gait,
         walking.sha256.as_deref(),
