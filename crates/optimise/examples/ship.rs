@@ -110,8 +110,8 @@ fn main() -> Result<(), Error> {
         .collect();
     // the step's own muscle set (best.json names it)
     let model = Arc::new(model_for_step(&params)?);
-    let o = simulate(&model, &params, &SimOptions::default())?;
-    let recorded = simulate(
+    // recorded for the gait metrics (recording changes nothing else)
+    let o = simulate(
         &model,
         &params,
         &SimOptions {
@@ -119,7 +119,7 @@ fn main() -> Result<(), Error> {
             ..SimOptions::default()
         },
     )?;
-    let gait = gait_metrics(&model, params.step_duration_s, &recorded)?;
+    let gait = gait_metrics(&model, params.step_duration_s, &o)?;
     let problem = WalkProblem::new(model.clone(), settings.clone())?;
     let u = problem.encode(&params)?;
     let e = problem.evaluate(&u);
