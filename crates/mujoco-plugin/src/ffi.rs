@@ -10,7 +10,7 @@ use metab_mujoco_map::{ActuatorParams, GAIN_PARAMS};
 use mujoco_rs::mujoco_c as mj;
 
 use crate::config::{Config, ConfigError, ATTRIBUTES};
-use crate::instance::{ActuatorView, Instance, VelocityForce};
+use crate::instance::{ActuatorView, Instance, MuscleStates};
 use crate::position::{actuation_disabled, sleep_enabled, ForceModel, StepData};
 
 /// The plugin's name in MJCF (`<plugin plugin="metab.energy">`): computed at the
@@ -464,11 +464,8 @@ unsafe extern "C" fn compute(
                 }
                 Some(forces) => {
                     let step = StepData::new(m, d);
-                    a.instance.compute_with(
-                        sl(data.ctrl, nu),
-                        sl(data.act, na),
-                        sl(data.actuator_length, nout),
-                        FastInputs {
+                    a.instance.compute_states(
+                        FastStates {
                             forces,
                             step: &step,
                         },
@@ -481,19 +478,19 @@ unsafe extern "C" fn compute(
     })
 }
 
-/// The position-stage variant's velocities and forces, for [`Instance::compute_with`].
-struct FastInputs<'a> {
+/// The position-stage variant's muscle states, for [`Instance::compute_states`].
+struct FastStates<'a> {
     /// In [`Instance::measured_ids`] order.
     forces: &'a [ForceModel],
     step: &'a StepData,
 }
 
-impl VelocityForce for FastInputs<'_> {
+impl MuscleStates for FastStates<'_> {
     #[inline(always)]
-    fn get(&mut self, k: usize, _out_adr: usize) -> (f64, f64) {
-        // SAFETY: `compute_with` passes `k` < the number of measured muscles =
+    fn state(&mut self, k: usize) -> Option<metab_energy::MuscleState> {
+        // SAFETY: `compute_states` passes `k` < the number of measured muscles =
         // `forces.len()`; `step` was read from the mjData being computed.
-        unsafe { self.forces.get_unchecked(k).velocity_force(self.step) }
+        unsafe { self.forces.get_unchecked(k).state(self.step) }
     }
 }
 

@@ -1,7 +1,7 @@
 //! One plugin instance compiled for a model, and its per-step evaluation (pure Rust on
 //! slices of `mjData`'s arrays).
 
-use metab_energy::{EnergyLanes, LaneRates, LaneStates};
+use metab_energy::{EnergyLanes, LaneRates, LaneStates, MuscleState};
 use metab_mujoco_map::{
     ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MapError, MappedMuscle,
 };
@@ -328,46 +328,55 @@ impl Instance {
         ctrl: &[f64],
         act: &[f64],
         length: &[f64],
-        mut velocity_force: impl VelocityForce,
+        velocity_force: impl VelocityForce,
+        energy_j: f64,
+        out: &mut [f64],
+    ) -> f64 {
+        // Every address the loop reads, checked once (so that the loop needs no bounds
+        // checks): a panic, as an indexing error would be.
+        assert!(
+            ctrl.len() > self.max_ctrl_adr
+                && act.len() > self.max_act_adr
+                && length.len() > self.max_out_adr,
+            "Instance::compute: arrays shorter than the model's addresses"
+        );
+        let given = Given {
+            muscles: &self.muscles,
+            ctrl,
+            act,
+            length,
+            velocity_force,
+        };
+        self.compute_states(given, energy_j, out)
+    }
+
+    /// As [`Instance::compute`], with the `k`-th measured muscle's state (in
+    /// [`Instance::measured_ids`] order) given by `states`.
+    pub fn compute_states(
+        &self,
+        mut states: impl MuscleStates,
         energy_j: f64,
         out: &mut [f64],
     ) -> f64 {
         let n = self.nu;
-        // Every address the loop reads or writes, checked once (so that the loop needs
-        // no bounds checks): a panic, as an indexing error would be.
+        // Every output the loop writes, checked once.
         assert!(
-            ctrl.len() > self.max_ctrl_adr
-                && act.len() > self.max_act_adr
-                && length.len() > self.max_out_adr
-                && out.len() >= self.dim(),
-            "Instance::compute: arrays shorter than the model's addresses"
+            out.len() >= self.dim(),
+            "Instance::compute: output shorter than the sensor"
         );
         out[1..=n].fill(0.0);
         let mut sums = Sums::default();
         let mut first = 0;
         let mut rates = LaneRates::default();
         for lanes in &self.lanes {
-            self.group(
-                lanes,
-                first,
-                ctrl,
-                act,
-                length,
-                &mut velocity_force,
-                out,
-                &mut sums,
-                &mut rates,
-            );
+            self.group(lanes, first, &mut states, out, &mut sums, &mut rates);
             first += LANES;
         }
         if let Some(lanes) = &self.tail.four {
             self.group(
                 lanes,
                 first,
-                ctrl,
-                act,
-                length,
-                &mut velocity_force,
+                &mut states,
                 out,
                 &mut sums,
                 &mut LaneRates::default(),
@@ -378,10 +387,7 @@ impl Instance {
             self.group(
                 lanes,
                 first,
-                ctrl,
-                act,
-                length,
-                &mut velocity_force,
+                &mut states,
                 out,
                 &mut sums,
                 &mut LaneRates::default(),
@@ -392,10 +398,7 @@ impl Instance {
             self.group(
                 lanes,
                 first,
-                ctrl,
-                act,
-                length,
-                &mut velocity_force,
+                &mut states,
                 out,
                 &mut sums,
                 &mut LaneRates::default(),
@@ -421,17 +424,14 @@ impl Instance {
         body
     }
     /// The `N` muscles from the `first`-th: their states into `lanes`, their powers
-    /// into `out` and `sums`. The addresses were checked by the caller.
+    /// into `out` and `sums`. The output addresses were checked by the caller.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn group<const N: usize>(
         &self,
         lanes: &EnergyLanes<N>,
         first: usize,
-        ctrl: &[f64],
-        act: &[f64],
-        length: &[f64],
-        velocity_force: &mut impl VelocityForce,
+        states: &mut impl MuscleStates,
         out: &mut [f64],
         sums: &mut Sums,
         rates: &mut LaneRates<N>,
@@ -448,20 +448,8 @@ impl Instance {
             fiso: [1.0; N],
         };
         let mut bad = [false; N];
-        for (lane, m) in group.iter().enumerate() {
-            let (velocity, force) = velocity_force.get(first + lane, m.out_adr);
-            // SAFETY: every address is at most the maximum the caller checked.
-            let (c, a, len) = unsafe {
-                (
-                    *ctrl.get_unchecked(m.ctrl_adr),
-                    *act.get_unchecked(m.act_adr),
-                    *length.get_unchecked(m.out_adr),
-                )
-            };
-            match m
-                .map
-                .lane_state(c, a, len, velocity, force, m.passive == Passive::None)
-            {
+        for lane in 0..N {
+            match states.state(first + lane) {
                 Some(s) => {
                     x.stim[lane] = s.stim;
                     x.act[lane] = s.act;
@@ -478,7 +466,7 @@ impl Instance {
                 }
             }
         }
-        let states = LaneStates {
+        let lane_states = LaneStates {
             stim: &x.stim,
             act: &x.act,
             lce: &x.lce,
@@ -487,7 +475,7 @@ impl Instance {
             fce: &x.fce,
             fiso: &x.fiso,
         };
-        lanes.rates(&states, rates);
+        lanes.rates(&lane_states, rates);
         for (lane, m) in group.iter().enumerate() {
             let k = m.mass_kg;
             let power = if bad[lane] {
@@ -521,6 +509,43 @@ impl<F: FnMut(usize, usize) -> (f64, f64)> VelocityForce for F {
     #[inline(always)]
     fn get(&mut self, k: usize, out_adr: usize) -> (f64, f64) {
         self(k, out_adr)
+    }
+}
+
+/// Each measured muscle's state for [`Instance::compute_states`].
+pub trait MuscleStates {
+    /// The energy model's state of the `k`-th measured muscle (in
+    /// [`Instance::measured_ids`] order), `None` when an input is not finite.
+    fn state(&mut self, k: usize) -> Option<MuscleState>;
+}
+
+/// The states from `mjData`'s arrays and each muscle's velocity and force, through the
+/// mapping ([`MappedMuscle::lane_state`]).
+struct Given<'a, V> {
+    muscles: &'a [Muscle],
+    ctrl: &'a [f64],
+    act: &'a [f64],
+    length: &'a [f64],
+    velocity_force: V,
+}
+
+impl<V: VelocityForce> MuscleStates for Given<'_, V> {
+    #[inline(always)]
+    fn state(&mut self, k: usize) -> Option<MuscleState> {
+        // SAFETY: `k` < the number of muscles (the groups tile them), and every address
+        // is at most the maximum `compute_with` checked.
+        unsafe {
+            let m = self.muscles.get_unchecked(k);
+            let (velocity, force) = self.velocity_force.get(k, m.out_adr);
+            m.map.lane_state(
+                *self.ctrl.get_unchecked(m.ctrl_adr),
+                *self.act.get_unchecked(m.act_adr),
+                *self.length.get_unchecked(m.out_adr),
+                velocity,
+                force,
+                m.passive == Passive::None,
+            )
+        }
     }
 }
 

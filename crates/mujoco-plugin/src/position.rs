@@ -18,6 +18,7 @@
 
 use std::ffi::c_int;
 
+use metab_energy::MuscleState;
 use mujoco_rs::mujoco_c as mj;
 
 /// MuJoCo's `mjMINVAL`.
@@ -34,42 +35,47 @@ fn max_minval(x: f64) -> f64 {
 }
 
 /// `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17 (`engine_util_misc.c`) for one
-/// actuator, with everything that depends only on the parameters worked out once: the
-/// same operations in the same order on the state-dependent values, so the same bits
-/// (no FMA: the wheel's functions have none, and Rust fuses nothing on its own;
-/// `gain_and_bias_are_mujocos` checks them against MuJoCo's own).
+/// actuator, with everything that depends only on the parameters worked out once, and
+/// each division by a parameter done as a multiplication by its reciprocal: within a
+/// few ulps of MuJoCo's values, not the same bits (`gain_and_bias_are_mujocos` checks
+/// them against MuJoCo's own), and about a third cheaper per muscle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct MuscleCurves {
     // gain (mju_muscleGain)
     g_range0: f64,
     g_lr0: f64,
-    /// mjMAX(mjMINVAL, L0)
-    g_l0: f64,
-    /// mjMAX(mjMINVAL, L0·vmax)
-    g_l0_vmax: f64,
+    /// 1 / mjMAX(mjMINVAL, L0)
+    g_inv_l0: f64,
+    /// 1 / mjMAX(mjMINVAL, L0·vmax)
+    g_inv_l0_vmax: f64,
     /// −force (scaled by acc0 when negative)
     g_neg_force: f64,
     lmin: f64,
     lmax: f64,
     a: f64,
     b: f64,
-    /// mjMAX(mjMINVAL, a − lmin), mjMAX(mjMINVAL, 1 − a), mjMAX(mjMINVAL, b − 1),
-    /// mjMAX(mjMINVAL, lmax − b)
-    d_a_lmin: f64,
-    d_1_a: f64,
-    d_b_1: f64,
-    d_lmax_b: f64,
+    /// 1 / mjMAX(mjMINVAL, a − lmin), 1 / mjMAX(mjMINVAL, 1 − a),
+    /// 1 / mjMAX(mjMINVAL, b − 1), 1 / mjMAX(mjMINVAL, lmax − b)
+    inv_a_lmin: f64,
+    inv_1_a: f64,
+    inv_b_1: f64,
+    inv_lmax_b: f64,
     fvmax: f64,
-    /// fvmax − 1 and mjMAX(mjMINVAL, fvmax − 1)
+    /// fvmax − 1 and 1 / mjMAX(mjMINVAL, fvmax − 1)
     y: f64,
-    d_y: f64,
+    inv_y: f64,
     // bias (mju_muscleBias)
     p_range0: f64,
-    p_l0: f64,
+    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
+    p_inv_l0: f64,
     /// −force·fpmax
     p_neg_force_fpmax: f64,
     p_b: f64,
-    p_d_b_1: f64,
+    /// 1 / mjMAX(mjMINVAL, b − 1) of the bias parameters
+    p_inv_b_1: f64,
+    /// Whether the bias's normalised length is the gain's (a `<muscle>`, whose compiler
+    /// copies its gain parameters into its bias parameters).
+    same_length: bool,
 }
 
 impl MuscleCurves {
@@ -82,80 +88,102 @@ impl MuscleCurves {
             }
         };
         let l0 = |prm: &[f64; 9]| (lengthrange[1] - lengthrange[0]) / max_minval(prm[1] - prm[0]);
+        let inv = |x: f64| 1.0 / max_minval(x);
         let (lmin, lmax, vmax, fvmax) = (gain[4], gain[5], gain[6], gain[8]);
         let a = 0.5 * (lmin + 1.0);
         let b = 0.5 * (1.0 + lmax);
         let y = fvmax - 1.0;
         let p_b = 0.5 * (1.0 + bias[5]);
+        let (g_inv_l0, p_inv_l0) = (inv(l0(gain)), inv(l0(bias)));
         MuscleCurves {
             g_range0: gain[0],
             g_lr0: lengthrange[0],
-            g_l0: max_minval(l0(gain)),
-            g_l0_vmax: max_minval(l0(gain) * vmax),
+            g_inv_l0,
+            g_inv_l0_vmax: inv(l0(gain) * vmax),
             g_neg_force: -force(gain),
             lmin,
             lmax,
             a,
             b,
-            d_a_lmin: max_minval(a - lmin),
-            d_1_a: max_minval(1.0 - a),
-            d_b_1: max_minval(b - 1.0),
-            d_lmax_b: max_minval(lmax - b),
+            inv_a_lmin: inv(a - lmin),
+            inv_1_a: inv(1.0 - a),
+            inv_b_1: inv(b - 1.0),
+            inv_lmax_b: inv(lmax - b),
             fvmax,
             y,
-            d_y: max_minval(y),
+            inv_y: inv(y),
             p_range0: bias[0],
-            p_l0: max_minval(l0(bias)),
+            p_inv_l0,
             p_neg_force_fpmax: -force(bias) * bias[7],
             p_b,
-            p_d_b_1: max_minval(p_b - 1.0),
+            p_inv_b_1: inv(p_b - 1.0),
+            same_length: bias[0] == gain[0] && p_inv_l0 == g_inv_l0,
         }
     }
 
-    /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
+    /// The gain's normalised fibre length L at an actuator length.
     #[inline(always)]
-    pub(crate) fn gain(&self, len: f64, vel: f64) -> f64 {
-        let l = self.g_range0 + (len - self.g_lr0) / self.g_l0;
-        let v = vel / self.g_l0_vmax;
-        // mju_muscleGainLength
-        let fl = if l < self.lmin || l > self.lmax {
+    fn length(&self, len: f64) -> f64 {
+        self.g_range0 + (len - self.g_lr0) * self.g_inv_l0
+    }
+
+    /// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]).
+    #[inline(always)]
+    fn force_length(&self, l: f64) -> f64 {
+        if l < self.lmin || l > self.lmax {
             0.0
         } else if l <= self.a {
-            let x = (l - self.lmin) / self.d_a_lmin;
+            let x = (l - self.lmin) * self.inv_a_lmin;
             0.5 * x * x
         } else if l <= 1.0 {
-            let x = (1.0 - l) / self.d_1_a;
+            let x = (1.0 - l) * self.inv_1_a;
             1.0 - 0.5 * x * x
         } else if l <= self.b {
-            let x = (l - 1.0) / self.d_b_1;
+            let x = (l - 1.0) * self.inv_b_1;
             1.0 - 0.5 * x * x
         } else {
-            let x = (self.lmax - l) / self.d_lmax_b;
+            let x = (self.lmax - l) * self.inv_lmax_b;
             0.5 * x * x
-        };
-        let fv = if v <= -1.0 {
+        }
+    }
+
+    /// The force-velocity factor FV at actuator velocity `vel`.
+    #[inline(always)]
+    fn force_velocity(&self, vel: f64) -> f64 {
+        let v = vel * self.g_inv_l0_vmax;
+        if v <= -1.0 {
             0.0
         } else if v <= 0.0 {
             (v + 1.0) * (v + 1.0)
         } else if v <= self.y {
-            self.fvmax - (self.y - v) * (self.y - v) / self.d_y
+            self.fvmax - (self.y - v) * (self.y - v) * self.inv_y
         } else {
             self.fvmax
-        };
-        self.g_neg_force * fl * fv
+        }
     }
 
-    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`.
+    /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
+    #[cfg(test)]
+    fn gain(&self, len: f64, vel: f64) -> f64 {
+        self.g_neg_force * self.force_length(self.length(len)) * self.force_velocity(vel)
+    }
+
+    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`, given the gain's normalised
+    /// length `l` of the same actuator length.
     #[inline(always)]
-    pub(crate) fn bias(&self, len: f64) -> f64 {
-        let l = self.p_range0 + (len - self.g_lr0) / self.p_l0;
+    fn bias(&self, len: f64, l: f64) -> f64 {
+        let l = if self.same_length {
+            l
+        } else {
+            self.p_range0 + (len - self.g_lr0) * self.p_inv_l0
+        };
         if l <= 1.0 {
             0.0
         } else if l <= self.p_b {
-            let x = (l - 1.0) / self.p_d_b_1;
+            let x = (l - 1.0) * self.p_inv_b_1;
             self.p_neg_force_fpmax * 0.5 * x * x
         } else {
-            let x = (l - self.p_b) / self.p_d_b_1;
+            let x = (l - self.p_b) * self.p_inv_b_1;
             self.p_neg_force_fpmax * (0.5 + x)
         }
     }
@@ -164,8 +192,11 @@ impl MuscleCurves {
 /// One measured muscle as `mj_fwdActuation` computes its force.
 #[derive(Debug, Clone)]
 pub(crate) struct ForceModel {
+    ctrl_adr: usize,
     out_adr: usize,
     act_adr: usize,
+    /// L0 = LCEOPT, actuator length units (the mapping's).
+    lce_opt: f64,
     curves: MuscleCurves,
     muscle_bias: bool,
     /// `forcerange`, or (−∞, ∞) when not limited (the same clip: nothing is below −∞ or
@@ -219,6 +250,7 @@ impl ForceModel {
                     ));
                 }
             }
+            let ctrl_adr = usize::try_from(*model.actuator_ctrladr.add(i)).unwrap_or(0);
             let out_adr = usize::try_from(*model.actuator_outadr.add(i)).unwrap_or(0);
             let act_adr =
                 usize::try_from(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1)
@@ -236,13 +268,16 @@ impl ForceModel {
                 (f64::NEG_INFINITY, f64::INFINITY)
             };
             let group = *model.actuator_group.add(i);
+            let gain = prm(model.actuator_gainprm);
             Ok(ForceModel {
+                ctrl_adr,
                 out_adr,
                 act_adr,
+                lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
                 curves: MuscleCurves::new(
                     [lr[0], lr[1]],
                     *model.actuator_acc0.add(out_adr),
-                    &prm(model.actuator_gainprm),
+                    &gain,
                     &prm(model.actuator_biasprm),
                 ),
                 muscle_bias: *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int,
@@ -257,51 +292,90 @@ impl ForceModel {
         }
     }
 
-    /// The muscle's actuator velocity and force, as `mj_fwdVelocity` and
+    /// The energy model's state of the muscle (`None` when an input is not finite), with
+    /// its actuator velocity and force worked out as `mj_fwdVelocity` and
     /// `mj_fwdActuation` will compute them (actuation itself enabled: with it disabled
-    /// MuJoCo 3.17 leaves both at 0, which the caller gives without calling this).
+    /// MuJoCo 3.17 leaves both at 0, which the caller gives without calling this). The
+    /// state is [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values (within
+    /// rounding), with the normalised length and FL shared by the force and the state,
+    /// and FCE = bias − force (the active force, unless `forcerange` clips it).
     ///
     /// # Safety
     /// `d` must be read from MuJoCo's data of the model this was read from, past
     /// `mj_fwdPosition` (actuator lengths and moments set).
     #[inline(always)]
-    pub(crate) unsafe fn velocity_force(&self, d: &StepData) -> (f64, f64) {
+    pub(crate) unsafe fn state(&self, d: &StepData) -> Option<MuscleState> {
         // SAFETY: as the caller promises: row `out_adr` of the sparse moment matrix has
         // `moment_rownnz` entries from `moment_rowadr`, with column indices < nv;
-        // `out_adr < nout` and `act_adr < na` (read from the model).
-        unsafe {
+        // `out_adr < nout`, `act_adr < na` and `ctrl_adr < nu` (read from the model).
+        let (velocity, len, act, ctrl) = unsafe {
             let o = self.out_adr;
-            let nnz = *d.rownnz.add(o);
-            let adr = *d.rowadr.add(o) as isize;
-            let moment = d.moment.offset(adr);
-            let colind = d.colind.offset(adr);
-            let mut velocity = 0.0;
-            // In order, as before (the same sum).
-            for j in 0..nnz.max(0) as usize {
-                // MuJoCo's column indices are dof indices, 0 <= col < nv.
-                velocity += *moment.add(j) * *d.qvel.add(*colind.add(j) as usize);
+            let nnz = (*d.rownnz.add(o)).max(0) as usize;
+            let adr = *d.rowadr.add(o) as usize;
+            let moment = std::slice::from_raw_parts(d.moment.add(adr), nnz);
+            let colind = std::slice::from_raw_parts(d.colind.add(adr), nnz);
+            // MuJoCo's column indices are dof indices, 0 <= col < nv.
+            let qvel = |j: usize| *d.qvel.add(*colind.get_unchecked(j) as usize);
+            // Four partial sums, as mju_dotSparse.
+            let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
+            let mut j = 0;
+            while j + 4 <= nnz {
+                s0 += *moment.get_unchecked(j) * qvel(j);
+                s1 += *moment.get_unchecked(j + 1) * qvel(j + 1);
+                s2 += *moment.get_unchecked(j + 2) * qvel(j + 2);
+                s3 += *moment.get_unchecked(j + 3) * qvel(j + 3);
+                j += 4;
             }
-            // A disabled group: the force is 0 (mj_actuatorDisabled).
-            if d.disableactuator & self.group_bit != 0 {
-                return (velocity, 0.0);
+            let mut velocity = (s0 + s2) + (s1 + s3);
+            while j < nnz {
+                velocity += *moment.get_unchecked(j) * qvel(j);
+                j += 1;
             }
-            let len = *d.length.add(o);
-            let mut force = self.curves.gain(len, velocity) * *d.act.add(self.act_adr);
-            if self.muscle_bias {
-                force += self.curves.bias(len);
-            }
+            (
+                velocity,
+                *d.length.add(o),
+                *d.act.add(self.act_adr),
+                *d.ctrl.add(self.ctrl_adr),
+            )
+        };
+        if !(ctrl + act + len + velocity).is_finite() {
+            return None;
+        }
+        let c = &self.curves;
+        let l = c.length(len);
+        let fl = c.force_length(l);
+        let bias = if self.muscle_bias {
+            c.bias(len, l)
+        } else {
+            0.0
+        };
+        // A disabled group: the force is 0 (mj_actuatorDisabled).
+        let force = if d.disableactuator & self.group_bit != 0 {
+            0.0
+        } else {
+            let force = c.g_neg_force * fl * c.force_velocity(velocity) * act + bias;
             // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
             if force < self.force_lo {
-                force = self.force_lo;
+                self.force_lo
             } else if force > self.force_hi {
-                force = self.force_hi;
+                self.force_hi
+            } else {
+                force
             }
-            (velocity, force)
-        }
+        };
+        Some(MuscleState {
+            stim: ctrl.clamp(0.0, 1.0),
+            act: act.clamp(0.0, 1.0),
+            lce: l * self.lce_opt,
+            lce_opt: self.lce_opt,
+            vce: velocity,
+            fce: (bias - force).max(0.0),
+            fiso: fl.clamp(0.0, 1.0),
+        })
     }
 }
 
-/// The `mjData` arrays [`ForceModel::velocity_force`] reads, and the model's
+/// The `mjData` arrays [`ForceModel::state`] reads, and the model's
 /// `opt.disableactuator`, read once per step.
 pub(crate) struct StepData {
     rownnz: *const c_int,
@@ -311,6 +385,7 @@ pub(crate) struct StepData {
     qvel: *const f64,
     length: *const f64,
     act: *const f64,
+    ctrl: *const f64,
     disableactuator: c_int,
 }
 
@@ -329,6 +404,7 @@ impl StepData {
                 qvel: d.qvel,
                 length: d.actuator_length,
                 act: d.act,
+                ctrl: d.ctrl,
                 disableactuator: (*m).opt.disableactuator,
             }
         }
@@ -355,7 +431,8 @@ pub(crate) unsafe fn sleep_enabled(m: *const mj::mjModel) -> bool {
 mod tests {
     use super::*;
 
-    /// The curves give MuJoCo's own `mju_muscleGain`/`mju_muscleBias` bits, over
+    /// The curves give MuJoCo's own `mju_muscleGain`/`mju_muscleBias` values (within
+    /// rounding), over
     /// lengths and velocities across every branch, for default and odd parameters.
     #[test]
     fn gain_and_bias_are_mujocos() {
@@ -390,8 +467,15 @@ mod tests {
                         mj::mju_muscleBias(len, &lr, acc0, &bias),
                     )
                 };
-                assert_eq!(c.gain(len, vel).to_bits(), g.to_bits(), "gain {len} {vel}");
-                assert_eq!(c.bias(len).to_bits(), b.to_bits(), "bias {len}");
+                // Reciprocals for divisions: a few ulps of the force scale apart.
+                let scale = c.g_neg_force.abs().max(c.p_neg_force_fpmax.abs()) * 4.0;
+                let gain = c.gain(len, vel);
+                let bias = c.bias(len, c.length(len));
+                assert!(
+                    (gain - g).abs() <= 1e-14 * scale,
+                    "gain {len} {vel}: {gain} {g}"
+                );
+                assert!((bias - b).abs() <= 1e-14 * scale, "bias {len}: {bias} {b}");
             }
         }
     }
