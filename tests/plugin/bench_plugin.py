@@ -8,14 +8,23 @@ which scripts/plugin-env installs; skipped with a message when it is absent).
 MODEL is `chain` (a planar chain of 25 limited, damped hinges, each moved by a flexor
 and an extensor <muscle> on a fixed tendon: 50 muscles, MuJoCo's default muscle
 parameters), or a myo-sim model name (`myoarm`: 63 muscles on wrapping tendons,
-`myolegs`: 80, with ground contact); default: chain myoarm myolegs. Each model is
-compiled three times (through MjSpec, the user's model untouched): without the sensor,
-with `metab.energy` (acceleration stage) and with `metab.energy.fast` (position stage),
-terms and energy on; rounds of mj_step(nstep=STEPS) under a slowly changing control
-alternate between the three (best of ROUNDS each, so load from other processes hits all
-alike). Prints, per model and variant, the mj_step time, the sensor's cost per step and
-per muscle per step (ns), and as % of the plain mj_step; the targets are
-<= 30 ns/muscle/step and <= 5 %.
+`myolegs`: 80, with ground contact); default: chain myoarm myolegs.
+
+Each model is compiled with `metab.energy` (acceleration stage) and with
+`metab.energy.fast` (position stage), terms and energy on, through MjSpec (the user's
+model untouched), and without the sensor. Each round steps every compiled model STEPS
+steps twice from the same state (`mj_getState`/`mj_setState`) under a slowly changing
+control, once with sensors enabled and once with them disabled (`mjDSBL_SENSOR`), in
+alternating order: the sensor's cost is the difference between the two, the same
+steps on the *same* mjModel and mjData, which separately compiled copies cannot give
+(their memory layouts alone move mj_step by ±2 % on MyoSuite's models, and their
+trajectories' solver iterations by more). The model's own sensors (myolegs has 4) are disabled with it; their cost, the
+same difference on the model without the plugin, is subtracted. Prints, per model and
+variant, the mj_step time (median over rounds, sensors enabled, without the plugin),
+the plugin's cost (the median over rounds of the per-round difference, with the
+interquartile range of that difference), per step, per muscle per step and as % of
+mj_step. Targets: <= 30 ns/muscle/step and <= 5 %. STEPS (default 5) and ROUNDS
+(default 4000) set the sizes.
 """
 
 import os
@@ -27,8 +36,8 @@ import numpy as np
 import mujoco
 
 JOINTS = 25
-STEPS = int(os.environ.get("STEPS", "50"))
-ROUNDS = int(os.environ.get("ROUNDS", "300"))
+STEPS = int(os.environ.get("STEPS", "5"))
+ROUNDS = int(os.environ.get("ROUNDS", "4000"))
 
 
 def chain_spec():
@@ -73,6 +82,9 @@ def with_sensor(spec, plugin):
     return spec
 
 
+SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+
+
 def bench(name):
     runs = {}
     for label in ("plain", "metab.energy", "metab.energy.fast"):
@@ -90,23 +102,40 @@ def bench(name):
     m0 = runs["plain"][0]
     nmus = int(sum(m0.actuator_dyntype == mujoco.mjtDyn.mjDYN_MUSCLE))
     phase = np.linspace(0, 2 * np.pi, m0.nu, endpoint=False)
-    best = {k: float("inf") for k in runs}
+    on = {k: [] for k in runs}
+    off = {k: [] for k in runs}
+    spec_bits = int(mujoco.mjtState.mjSTATE_INTEGRATION)
     for r in range(ROUNDS):
         for label, (m, d) in runs.items():
-            d.ctrl[:] = 0.5 + 0.45 * np.sin(2 * np.pi * 0.1 * r + phase)
-            t0 = time.perf_counter_ns()
-            mujoco.mj_step(m, d, nstep=STEPS)
-            dt = (time.perf_counter_ns() - t0) / STEPS
-            best[label] = min(best[label], dt)
-    print(f"{name}: nu {m0.nu}, {nmus} muscles, nv {m0.nv}, nbody {m0.nbody}; "
-          f"{STEPS} steps x {ROUNDS} rounds, best round")
-    print(f"  mj_step plain               {best['plain']:10.0f} ns/step")
+            d.ctrl[:] = 0.5 + 0.45 * np.sin(2 * np.pi * 0.01 * r + phase)
+            state = np.empty(mujoco.mj_stateSize(m, spec_bits))
+            mujoco.mj_getState(m, d, state, spec_bits)
+            for sensors in (r % 2 == 0, r % 2 == 1):
+                # Both from the same state: the same steps, with and without sensors.
+                mujoco.mj_setState(m, d, state, spec_bits)
+                if sensors:
+                    m.opt.disableflags &= ~SENSOR_OFF
+                else:
+                    m.opt.disableflags |= SENSOR_OFF
+                t0 = time.perf_counter_ns()
+                mujoco.mj_step(m, d, nstep=STEPS)
+                (on if sensors else off)[label].append((time.perf_counter_ns() - t0) / STEPS)
+    for m, _ in runs.values():
+        m.opt.disableflags &= ~SENSOR_OFF
+    diff = {k: np.array(on[k]) - np.array(off[k]) for k in runs}
+    own = float(np.median(diff["plain"])) if m0.nsensor else 0.0
+    plain = float(np.median(on["plain"]))
+    print(f"{name}: nu {m0.nu}, {nmus} muscles, nv {m0.nv}, nbody {m0.nbody}, "
+          f"{m0.nsensor} sensors of its own ({own:.0f} ns/step); {STEPS} steps x "
+          f"{ROUNDS} rounds")
+    print(f"  mj_step                     {plain:10.0f} ns/step")
     for label in ("metab.energy", "metab.energy.fast"):
         m, d = runs[label]
         assert np.isfinite(d.sensordata).all()
-        extra = best[label] - best["plain"]
-        print(f"  + {label:<18} {best[label]:10.0f} ns/step: +{extra:.0f} ns/step = "
-              f"{extra / nmus:.1f} ns/muscle/step = {100 * extra / best['plain']:.2f} % of mj_step")
+        extra = float(np.median(diff[label])) - own
+        q1, q3 = (float(x) - own for x in np.percentile(diff[label], [25, 75]))
+        print(f"  + {label:<18} +{extra:6.0f} ns/step [{q1:.0f}, {q3:.0f}] = "
+              f"{extra / nmus:5.1f} ns/muscle/step = {100 * extra / plain:5.2f} % of mj_step")
 
 
 def main():

@@ -11,7 +11,7 @@ use mujoco_rs::mujoco_c as mj;
 
 use crate::config::{Config, ConfigError, ATTRIBUTES};
 use crate::instance::{ActuatorView, Instance, MuscleStates};
-use crate::position::{actuation_disabled, sleep_enabled, ForceModel, StepData};
+use crate::position::{actuation_disabled, sleep_enabled, FastModel, StepData};
 
 /// The plugin's name in MJCF (`<plugin plugin="metab.energy">`): computed at the
 /// acceleration stage, from `actuator_force`.
@@ -30,7 +30,7 @@ struct Attached {
     state_adr: usize,
     /// For `metab.energy.fast`: the measured muscles' force models, in
     /// [`Instance::measured_ids`] order.
-    position: Option<Vec<ForceModel>>,
+    position: Option<FastModel>,
 }
 
 fn say(instance: c_int, message: &str) {
@@ -264,12 +264,8 @@ unsafe fn init_either(
             // SAFETY: MuJoCo's model; `names` has `nactuator` entries and the measured
             // ids are actuator ids.
             let names = unsafe { names(m) };
-            let models: Result<Vec<ForceModel>, _> = inst
-                .measured_ids()
-                .into_iter()
-                // SAFETY: `m` is MuJoCo's compiled model and `i < nactuator`.
-                .map(|i| unsafe { ForceModel::new(m, i, &names[i]) })
-                .collect();
+            // SAFETY: `m` is MuJoCo's compiled model, the ids are actuator ids.
+            let models = unsafe { FastModel::new(m, &inst.measured_ids(), &names) };
             match models {
                 Ok(v) => Some(v),
                 Err(r) => {
@@ -481,16 +477,16 @@ unsafe extern "C" fn compute(
 /// The position-stage variant's muscle states, for [`Instance::compute_states`].
 struct FastStates<'a> {
     /// In [`Instance::measured_ids`] order.
-    forces: &'a [ForceModel],
+    forces: &'a FastModel,
     step: &'a StepData,
 }
 
 impl MuscleStates for FastStates<'_> {
     #[inline(always)]
     fn state(&mut self, k: usize) -> Option<metab_energy::MuscleState> {
-        // SAFETY: `compute_states` passes `k` < the number of measured muscles =
-        // `forces.len()`; `step` was read from the mjData being computed.
-        unsafe { self.forces.get_unchecked(k).state(self.step) }
+        // SAFETY: `compute_states` passes `k` < the number of measured muscles, which
+        // `forces` has; `step` was read from the mjData being computed.
+        unsafe { self.forces.state(k, self.step) }
     }
 }
 

@@ -41,6 +41,8 @@ enum Passive {
     None,
 }
 
+/// What every step reads of a measured muscle (small, so that the muscles of a model
+/// stay in a few cache lines; its mapping is in `Instance::maps`).
 #[derive(Debug, Clone)]
 struct Muscle {
     id: usize,
@@ -48,9 +50,8 @@ struct Muscle {
     ctrl_adr: usize,
     out_adr: usize,
     passive: Passive,
-    /// `map.mass_kg`, next to the addresses.
+    /// The mapping's `mass_kg`.
     mass_kg: f64,
-    map: MappedMuscle,
 }
 
 /// The layout of the sensor's output, `1 + nu + 4·terms + energy` values: whole-body power
@@ -62,10 +63,12 @@ struct Muscle {
 #[derive(Debug, Clone)]
 pub struct Instance {
     muscles: Vec<Muscle>,
-    /// The muscles' energy models by groups of [`LANES`], then the rest by groups of 4,
-    /// 2 and 1 (`tail`: no padding lanes; every grouping gives the same bits).
+    /// Each muscle's mapping, in the order of `muscles`.
+    maps: Vec<MappedMuscle>,
+    /// The muscles' energy models by groups of [`LANES`], the last one padded with
+    /// copies of its last muscle's model (lanes are independent: a padding lane changes
+    /// no other lane's bits; its rates are not used).
     lanes: Vec<EnergyLanes<LANES>>,
-    tail: Tail,
     /// The largest control, activation and output addresses of the muscles.
     max_ctrl_adr: usize,
     max_act_adr: usize,
@@ -148,6 +151,7 @@ impl Instance {
             },
         };
         let mut muscles = Vec::new();
+        let mut maps = Vec::new();
         let mut ignored = Vec::new();
         for (id, a) in actuators.iter().enumerate() {
             let (Some(act_adr), Some(bias), true) = (a.act_adr, a.muscle_bias, a.muscle) else {
@@ -187,32 +191,20 @@ impl Instance {
                 out_adr: a.out_adr,
                 passive: if bias { Passive::Muscle } else { Passive::None },
                 mass_kg: map.mass_kg,
-                map,
             });
+            maps.push(map);
         }
         if muscles.is_empty() {
             return Err(ConfigError::NoMuscles);
         }
-        fn group<const N: usize>(muscles: &[Muscle]) -> EnergyLanes<N> {
-            EnergyLanes::new(std::array::from_fn(|i| *muscles[i].map.energy()))
-        }
-        let full = muscles.len() / LANES * LANES;
-        let lanes = muscles[..full].chunks(LANES).map(group).collect();
-        let mut at = full;
-        let mut take = |n: usize| {
-            let g = (muscles.len() - at >= n).then(|| &muscles[at..at + n]);
-            at += g.map_or(0, <[Muscle]>::len);
-            g
-        };
-        let tail = Tail {
-            four: take(4).map(group),
-            two: take(2).map(group),
-            one: take(1).map(group),
-        };
+        let lanes = maps
+            .chunks(LANES)
+            .map(|g| EnergyLanes::new(std::array::from_fn(|i| *g[i.min(g.len() - 1)].energy())))
+            .collect();
         let max = |f: fn(&Muscle) -> usize| muscles.iter().map(f).max().unwrap_or(0);
         Ok(Instance {
             lanes,
-            tail,
+            maps,
             max_ctrl_adr: max(|m| m.ctrl_adr),
             max_act_adr: max(|m| m.act_adr),
             max_out_adr: max(|m| m.out_adr),
@@ -342,6 +334,7 @@ impl Instance {
         );
         let given = Given {
             muscles: &self.muscles,
+            maps: &self.maps,
             ctrl,
             act,
             length,
@@ -366,43 +359,9 @@ impl Instance {
         );
         out[1..=n].fill(0.0);
         let mut sums = Sums::default();
-        let mut first = 0;
         let mut rates = LaneRates::default();
-        for lanes in &self.lanes {
-            self.group(lanes, first, &mut states, out, &mut sums, &mut rates);
-            first += LANES;
-        }
-        if let Some(lanes) = &self.tail.four {
-            self.group(
-                lanes,
-                first,
-                &mut states,
-                out,
-                &mut sums,
-                &mut LaneRates::default(),
-            );
-            first += 4;
-        }
-        if let Some(lanes) = &self.tail.two {
-            self.group(
-                lanes,
-                first,
-                &mut states,
-                out,
-                &mut sums,
-                &mut LaneRates::default(),
-            );
-            first += 2;
-        }
-        if let Some(lanes) = &self.tail.one {
-            self.group(
-                lanes,
-                first,
-                &mut states,
-                out,
-                &mut sums,
-                &mut LaneRates::default(),
-            );
+        for (g, lanes) in self.lanes.iter().enumerate() {
+            self.group(lanes, g * LANES, &mut states, out, &mut sums, &mut rates);
         }
         let Sums {
             total,
@@ -423,9 +382,9 @@ impl Instance {
         }
         body
     }
-    /// The `N` muscles from the `first`-th: their states into `lanes`, their powers
-    /// into `out` and `sums`. The output addresses were checked by the caller.
-    #[allow(clippy::too_many_arguments)]
+    /// The muscles of the group from the `first`-th (at most `N`, the rest of `lanes`
+    /// padding): their states into `lanes`, their powers into `out` and `sums`. The
+    /// output addresses were checked by the caller.
     #[inline(always)]
     fn group<const N: usize>(
         &self,
@@ -436,8 +395,9 @@ impl Instance {
         sums: &mut Sums,
         rates: &mut LaneRates<N>,
     ) {
-        // SAFETY: `first + N <= muscles.len()` (the groups tile the muscles).
-        let group = unsafe { self.muscles.get_unchecked(first..first + N) };
+        let end = (first + N).min(self.muscles.len());
+        // SAFETY: `first < end <= muscles.len()` (the groups cover the muscles).
+        let group = unsafe { self.muscles.get_unchecked(first..end) };
         let mut x = Lanes {
             stim: [0.0; N],
             act: [0.0; N],
@@ -448,7 +408,7 @@ impl Instance {
             fiso: [1.0; N],
         };
         let mut bad = [false; N];
-        for lane in 0..N {
+        for (lane, bad) in bad.iter_mut().enumerate().take(group.len()) {
             match states.state(first + lane) {
                 Some(s) => {
                     x.stim[lane] = s.stim;
@@ -461,7 +421,7 @@ impl Instance {
                 }
                 None => {
                     // Its power is NaN; its terms are those of this resting state.
-                    bad[lane] = true;
+                    *bad = true;
                     x.fiso[lane] = 0.0;
                 }
             }
@@ -523,6 +483,7 @@ pub trait MuscleStates {
 /// mapping ([`MappedMuscle::lane_state`]).
 struct Given<'a, V> {
     muscles: &'a [Muscle],
+    maps: &'a [MappedMuscle],
     ctrl: &'a [f64],
     act: &'a [f64],
     length: &'a [f64],
@@ -537,7 +498,7 @@ impl<V: VelocityForce> MuscleStates for Given<'_, V> {
         unsafe {
             let m = self.muscles.get_unchecked(k);
             let (velocity, force) = self.velocity_force.get(k, m.out_adr);
-            m.map.lane_state(
+            self.maps.get_unchecked(k).lane_state(
                 *self.ctrl.get_unchecked(m.ctrl_adr),
                 *self.act.get_unchecked(m.act_adr),
                 *self.length.get_unchecked(m.out_adr),
@@ -558,14 +519,6 @@ struct Lanes<const N: usize> {
     vce: [f64; N],
     fce: [f64; N],
     fiso: [f64; N],
-}
-
-/// The muscles after the groups of [`LANES`], by groups of 4, 2 and 1.
-#[derive(Debug, Clone)]
-struct Tail {
-    four: Option<EnergyLanes<4>>,
-    two: Option<EnergyLanes<2>>,
-    one: Option<EnergyLanes<1>>,
 }
 
 /// The sums over the muscles (in muscle order), W.

@@ -34,22 +34,16 @@ fn max_minval(x: f64) -> f64 {
     }
 }
 
-/// `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17 (`engine_util_misc.c`) for one
-/// actuator, with everything that depends only on the parameters worked out once, and
-/// each division by a parameter done as a multiplication by its reciprocal: within a
-/// few ulps of MuJoCo's values, not the same bits (`gain_and_bias_are_mujocos` checks
-/// them against MuJoCo's own), and about a third cheaper per muscle.
+/// The parts of `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17
+/// (`engine_util_misc.c`) that depend only on an actuator's curve shape (`range`,
+/// `lmin`, `lmax`, `fvmax` and the bias's `range` and `lmax`), worked out once and shared
+/// by the muscles that have the same shape (most models have one or a few): each
+/// division by a parameter is a multiplication by its reciprocal, so the values are
+/// within a few ulps of MuJoCo's, not the same bits (`gain_and_bias_are_mujocos`
+/// checks them against MuJoCo's own).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct MuscleCurves {
-    // gain (mju_muscleGain)
+pub(crate) struct CurveShape {
     g_range0: f64,
-    g_lr0: f64,
-    /// 1 / mjMAX(mjMINVAL, L0)
-    g_inv_l0: f64,
-    /// 1 / mjMAX(mjMINVAL, L0·vmax)
-    g_inv_l0_vmax: f64,
-    /// −force (scaled by acc0 when negative)
-    g_neg_force: f64,
     lmin: f64,
     lmax: f64,
     a: f64,
@@ -64,67 +58,89 @@ pub(crate) struct MuscleCurves {
     /// fvmax − 1 and 1 / mjMAX(mjMINVAL, fvmax − 1)
     y: f64,
     inv_y: f64,
-    // bias (mju_muscleBias)
     p_range0: f64,
-    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
-    p_inv_l0: f64,
-    /// −force·fpmax
-    p_neg_force_fpmax: f64,
     p_b: f64,
     /// 1 / mjMAX(mjMINVAL, b − 1) of the bias parameters
     p_inv_b_1: f64,
+}
+
+/// The parts of the two functions that depend on the actuator's own length range, force
+/// and `vmax`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CurveScale {
+    lr0: f64,
+    /// 1 / mjMAX(mjMINVAL, L0)
+    inv_l0: f64,
+    /// 1 / mjMAX(mjMINVAL, L0·vmax)
+    inv_l0_vmax: f64,
+    /// −force (scaled by acc0 when negative)
+    neg_force: f64,
+    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
+    p_inv_l0: f64,
+    /// −force·fpmax of the bias parameters
+    p_neg_force_fpmax: f64,
     /// Whether the bias's normalised length is the gain's (a `<muscle>`, whose compiler
     /// copies its gain parameters into its bias parameters).
     same_length: bool,
 }
 
-impl MuscleCurves {
-    pub(crate) fn new(lengthrange: [f64; 2], acc0: f64, gain: &[f64; 9], bias: &[f64; 9]) -> Self {
-        let force = |prm: &[f64; 9]| {
-            if prm[2] < 0.0 {
-                prm[3] / max_minval(acc0)
-            } else {
-                prm[2]
-            }
-        };
-        let l0 = |prm: &[f64; 9]| (lengthrange[1] - lengthrange[0]) / max_minval(prm[1] - prm[0]);
-        let inv = |x: f64| 1.0 / max_minval(x);
-        let (lmin, lmax, vmax, fvmax) = (gain[4], gain[5], gain[6], gain[8]);
-        let a = 0.5 * (lmin + 1.0);
-        let b = 0.5 * (1.0 + lmax);
-        let y = fvmax - 1.0;
-        let p_b = 0.5 * (1.0 + bias[5]);
-        let (g_inv_l0, p_inv_l0) = (inv(l0(gain)), inv(l0(bias)));
-        MuscleCurves {
-            g_range0: gain[0],
-            g_lr0: lengthrange[0],
-            g_inv_l0,
-            g_inv_l0_vmax: inv(l0(gain) * vmax),
-            g_neg_force: -force(gain),
-            lmin,
-            lmax,
-            a,
-            b,
-            inv_a_lmin: inv(a - lmin),
-            inv_1_a: inv(1.0 - a),
-            inv_b_1: inv(b - 1.0),
-            inv_lmax_b: inv(lmax - b),
-            fvmax,
-            y,
-            inv_y: inv(y),
-            p_range0: bias[0],
-            p_inv_l0,
-            p_neg_force_fpmax: -force(bias) * bias[7],
-            p_b,
-            p_inv_b_1: inv(p_b - 1.0),
-            same_length: bias[0] == gain[0] && p_inv_l0 == g_inv_l0,
+/// Splits one actuator's `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)` and
+/// `mju_muscleBias(len, lengthrange, acc0, biasprm)` into shape and scale.
+pub(crate) fn curves(
+    lengthrange: [f64; 2],
+    acc0: f64,
+    gain: &[f64; 9],
+    bias: &[f64; 9],
+) -> (CurveShape, CurveScale) {
+    let force = |prm: &[f64; 9]| {
+        if prm[2] < 0.0 {
+            prm[3] / max_minval(acc0)
+        } else {
+            prm[2]
         }
-    }
+    };
+    let l0 = |prm: &[f64; 9]| (lengthrange[1] - lengthrange[0]) / max_minval(prm[1] - prm[0]);
+    let inv = |x: f64| 1.0 / max_minval(x);
+    let (lmin, lmax, vmax, fvmax) = (gain[4], gain[5], gain[6], gain[8]);
+    let a = 0.5 * (lmin + 1.0);
+    let b = 0.5 * (1.0 + lmax);
+    let y = fvmax - 1.0;
+    let p_b = 0.5 * (1.0 + bias[5]);
+    let (inv_l0, p_inv_l0) = (inv(l0(gain)), inv(l0(bias)));
+    let shape = CurveShape {
+        g_range0: gain[0],
+        lmin,
+        lmax,
+        a,
+        b,
+        inv_a_lmin: inv(a - lmin),
+        inv_1_a: inv(1.0 - a),
+        inv_b_1: inv(b - 1.0),
+        inv_lmax_b: inv(lmax - b),
+        fvmax,
+        y,
+        inv_y: inv(y),
+        p_range0: bias[0],
+        p_b,
+        p_inv_b_1: inv(p_b - 1.0),
+    };
+    let scale = CurveScale {
+        lr0: lengthrange[0],
+        inv_l0,
+        inv_l0_vmax: inv(l0(gain) * vmax),
+        neg_force: -force(gain),
+        p_inv_l0,
+        p_neg_force_fpmax: -force(bias) * bias[7],
+        same_length: bias[0] == gain[0] && p_inv_l0 == inv_l0,
+    };
+    (shape, scale)
+}
 
+impl CurveShape {
     /// The gain's normalised fibre length L at an actuator length.
     #[inline(always)]
-    fn length(&self, len: f64) -> f64 {
-        self.g_range0 + (len - self.g_lr0) * self.g_inv_l0
+    fn length(&self, s: &CurveScale, len: f64) -> f64 {
+        self.g_range0 + (len - s.lr0) * s.inv_l0
     }
 
     /// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]).
@@ -149,8 +165,8 @@ impl MuscleCurves {
 
     /// The force-velocity factor FV at actuator velocity `vel`.
     #[inline(always)]
-    fn force_velocity(&self, vel: f64) -> f64 {
-        let v = vel * self.g_inv_l0_vmax;
+    fn force_velocity(&self, s: &CurveScale, vel: f64) -> f64 {
+        let v = vel * s.inv_l0_vmax;
         if v <= -1.0 {
             0.0
         } else if v <= 0.0 {
@@ -162,49 +178,52 @@ impl MuscleCurves {
         }
     }
 
-    /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
+    /// `mju_muscleGain`.
     #[cfg(test)]
-    fn gain(&self, len: f64, vel: f64) -> f64 {
-        self.g_neg_force * self.force_length(self.length(len)) * self.force_velocity(vel)
+    fn gain(&self, s: &CurveScale, len: f64, vel: f64) -> f64 {
+        s.neg_force * self.force_length(self.length(s, len)) * self.force_velocity(s, vel)
     }
 
-    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`, given the gain's normalised
-    /// length `l` of the same actuator length.
+    /// `mju_muscleBias`, given the gain's normalised length `l` of the same actuator
+    /// length.
     #[inline(always)]
-    fn bias(&self, len: f64, l: f64) -> f64 {
-        let l = if self.same_length {
+    fn bias(&self, s: &CurveScale, len: f64, l: f64) -> f64 {
+        let l = if s.same_length {
             l
         } else {
-            self.p_range0 + (len - self.g_lr0) * self.p_inv_l0
+            self.p_range0 + (len - s.lr0) * s.p_inv_l0
         };
         if l <= 1.0 {
             0.0
         } else if l <= self.p_b {
             let x = (l - 1.0) * self.p_inv_b_1;
-            self.p_neg_force_fpmax * 0.5 * x * x
+            s.p_neg_force_fpmax * 0.5 * x * x
         } else {
             let x = (l - self.p_b) * self.p_inv_b_1;
-            self.p_neg_force_fpmax * (0.5 + x)
+            s.p_neg_force_fpmax * (0.5 + x)
         }
     }
 }
 
-/// One measured muscle as `mj_fwdActuation` computes its force.
+/// One measured muscle as `mj_fwdActuation` computes its force: what every step reads,
+/// in two cache lines (the curve shape is shared, in [`FastModel::shapes`]).
 #[derive(Debug, Clone)]
-pub(crate) struct ForceModel {
-    ctrl_adr: usize,
-    out_adr: usize,
-    act_adr: usize,
+struct ForceModel {
+    ctrl_adr: u32,
+    out_adr: u32,
+    act_adr: u32,
+    /// Index of its curve shape in [`FastModel::shapes`].
+    shape: u32,
+    /// `1 << group` for groups 0–30 (those `disableactuator` can disable), else 0.
+    group_bit: c_int,
+    muscle_bias: bool,
     /// L0 = LCEOPT, actuator length units (the mapping's).
     lce_opt: f64,
-    curves: MuscleCurves,
-    muscle_bias: bool,
+    scale: CurveScale,
     /// `forcerange`, or (−∞, ∞) when not limited (the same clip: nothing is below −∞ or
     /// above ∞, NaN included).
     force_lo: f64,
     force_hi: f64,
-    /// `1 << group` for groups 0–30 (those `disableactuator` can disable), else 0.
-    group_bit: c_int,
 }
 
 /// Why a model cannot use the position-stage variant.
@@ -216,100 +235,77 @@ pub(crate) struct Refused {
     pub problem: &'static str,
 }
 
-impl ForceModel {
-    /// Reads actuator `i` (a measured muscle named `name`) of `m`.
+/// The measured muscles of a model as `mj_fwdVelocity` and `mj_fwdActuation` compute
+/// their actuator velocity and force.
+#[derive(Debug, Clone)]
+pub(crate) struct FastModel {
+    /// In the order of the ids it was made from.
+    forces: Vec<ForceModel>,
+    /// The distinct curve shapes.
+    shapes: Vec<CurveShape>,
+}
+
+fn to_u32(i: c_int) -> u32 {
+    u32::try_from(i).unwrap_or(0)
+}
+
+impl FastModel {
+    /// Reads actuators `ids` (measured muscles; `names` by actuator id) of `m`.
     ///
     /// # Safety
-    /// `m` must be a valid compiled `mjModel` and `i < nactuator`.
+    /// `m` must be a valid compiled `mjModel`, every id `< nactuator` and `names` have
+    /// `nactuator` entries.
     pub(crate) unsafe fn new(
         m: *const mj::mjModel,
-        i: usize,
-        name: &str,
-    ) -> Result<ForceModel, Refused> {
-        // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
-        // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
-        // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
-        // `trnid[2i] < ntendon` for a tendon transmission.
-        unsafe {
-            let model = &*m;
-            let refuse = |problem| Refused {
-                actuator: name.to_string(),
-                problem,
-            };
-            if *model.actuator_actearly.add(i) {
-                return Err(refuse(
-                    "has actearly=\"true\" (its force uses the next activation)",
-                ));
-            }
-            if *model.actuator_trntype.add(i) == mj::mjtTrn::mjTRN_TENDON as c_int {
-                let tendon = usize::try_from(*model.actuator_trnid.add(2 * i)).unwrap_or(0);
-                if *model.tendon_actfrclimited.add(tendon) {
-                    return Err(refuse(
-                        "is on a tendon with actuatorfrcrange (the force is scaled by all \
-                         actuators on it)",
-                    ));
+        ids: &[usize],
+        names: &[String],
+    ) -> Result<FastModel, Refused> {
+        let mut fast = FastModel {
+            forces: Vec::with_capacity(ids.len()),
+            shapes: Vec::new(),
+        };
+        for &i in ids {
+            // SAFETY: as the caller promises.
+            let (force, shape) = unsafe { read(m, i, &names[i])? };
+            let k = match fast.shapes.iter().position(|s| *s == shape) {
+                Some(k) => k,
+                None => {
+                    fast.shapes.push(shape);
+                    fast.shapes.len() - 1
                 }
-            }
-            let ctrl_adr = usize::try_from(*model.actuator_ctrladr.add(i)).unwrap_or(0);
-            let out_adr = usize::try_from(*model.actuator_outadr.add(i)).unwrap_or(0);
-            let act_adr =
-                usize::try_from(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1)
-                    .unwrap_or(0);
-            let prm = |p: *const f64| {
-                let mut a = [0.0; 9];
-                a.copy_from_slice(std::slice::from_raw_parts(p.add(i * 10), 9));
-                a
             };
-            let lr = std::slice::from_raw_parts(model.actuator_lengthrange.add(2 * out_adr), 2);
-            let fr = std::slice::from_raw_parts(model.actuator_forcerange.add(2 * i), 2);
-            let (force_lo, force_hi) = if *model.actuator_forcelimited.add(i) {
-                (fr[0], fr[1])
-            } else {
-                (f64::NEG_INFINITY, f64::INFINITY)
-            };
-            let group = *model.actuator_group.add(i);
-            let gain = prm(model.actuator_gainprm);
-            Ok(ForceModel {
-                ctrl_adr,
-                out_adr,
-                act_adr,
-                lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
-                curves: MuscleCurves::new(
-                    [lr[0], lr[1]],
-                    *model.actuator_acc0.add(out_adr),
-                    &gain,
-                    &prm(model.actuator_biasprm),
-                ),
-                muscle_bias: *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int,
-                force_lo,
-                force_hi,
-                group_bit: if (0..=30).contains(&group) {
-                    1 << group
-                } else {
-                    0
-                },
-            })
+            fast.forces.push(ForceModel {
+                shape: u32::try_from(k).unwrap_or(u32::MAX),
+                ..force
+            });
         }
+        Ok(fast)
     }
 
-    /// The energy model's state of the muscle (`None` when an input is not finite), with
-    /// its actuator velocity and force worked out as `mj_fwdVelocity` and
+    /// The energy model's state of the `k`-th muscle (`None` when an input is not
+    /// finite), with its actuator velocity and force worked out as `mj_fwdVelocity` and
     /// `mj_fwdActuation` will compute them (actuation itself enabled: with it disabled
     /// MuJoCo 3.17 leaves both at 0, which the caller gives without calling this). The
-    /// state is [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values (within
-    /// rounding), with the normalised length and FL shared by the force and the state,
-    /// and FCE = bias − force (the active force, unless `forcerange` clips it).
+    /// state is [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values
+    /// (within rounding), with the normalised length and FL shared by the force and the
+    /// state, and FCE = bias − force (the active force, unless `forcerange` clips it).
     ///
     /// # Safety
-    /// `d` must be read from MuJoCo's data of the model this was read from, past
-    /// `mj_fwdPosition` (actuator lengths and moments set).
+    /// `k` < the number of muscles; `d` must be read from MuJoCo's data of the model
+    /// this was read from, past `mj_fwdPosition` (actuator lengths and moments set).
     #[inline(always)]
-    pub(crate) unsafe fn state(&self, d: &StepData) -> Option<MuscleState> {
+    pub(crate) unsafe fn state(&self, k: usize, d: &StepData) -> Option<MuscleState> {
+        // SAFETY: as the caller promises: `k` < forces.len(), and `shape` is an index
+        // of `shapes` (set by `new`).
+        let (f, c) = unsafe {
+            let f = self.forces.get_unchecked(k);
+            (f, self.shapes.get_unchecked(f.shape as usize))
+        };
         // SAFETY: as the caller promises: row `out_adr` of the sparse moment matrix has
         // `moment_rownnz` entries from `moment_rowadr`, with column indices < nv;
         // `out_adr < nout`, `act_adr < na` and `ctrl_adr < nu` (read from the model).
         let (velocity, len, act, ctrl) = unsafe {
-            let o = self.out_adr;
+            let o = f.out_adr as usize;
             let nnz = (*d.rownnz.add(o)).max(0) as usize;
             let adr = *d.rowadr.add(o) as usize;
             let moment = std::slice::from_raw_parts(d.moment.add(adr), nnz);
@@ -334,31 +330,31 @@ impl ForceModel {
             (
                 velocity,
                 *d.length.add(o),
-                *d.act.add(self.act_adr),
-                *d.ctrl.add(self.ctrl_adr),
+                *d.act.add(f.act_adr as usize),
+                *d.ctrl.add(f.ctrl_adr as usize),
             )
         };
         if !(ctrl + act + len + velocity).is_finite() {
             return None;
         }
-        let c = &self.curves;
-        let l = c.length(len);
+        let s = &f.scale;
+        let l = c.length(s, len);
         let fl = c.force_length(l);
-        let bias = if self.muscle_bias {
-            c.bias(len, l)
+        let bias = if f.muscle_bias {
+            c.bias(s, len, l)
         } else {
             0.0
         };
         // A disabled group: the force is 0 (mj_actuatorDisabled).
-        let force = if d.disableactuator & self.group_bit != 0 {
+        let force = if d.disableactuator & f.group_bit != 0 {
             0.0
         } else {
-            let force = c.g_neg_force * fl * c.force_velocity(velocity) * act + bias;
+            let force = s.neg_force * fl * c.force_velocity(s, velocity) * act + bias;
             // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
-            if force < self.force_lo {
-                self.force_lo
-            } else if force > self.force_hi {
-                self.force_hi
+            if force < f.force_lo {
+                f.force_lo
+            } else if force > f.force_hi {
+                f.force_hi
             } else {
                 force
             }
@@ -366,8 +362,8 @@ impl ForceModel {
         Some(MuscleState {
             stim: ctrl.clamp(0.0, 1.0),
             act: act.clamp(0.0, 1.0),
-            lce: l * self.lce_opt,
-            lce_opt: self.lce_opt,
+            lce: l * f.lce_opt,
+            lce_opt: f.lce_opt,
             vce: velocity,
             fce: (bias - force).max(0.0),
             fiso: fl.clamp(0.0, 1.0),
@@ -375,7 +371,83 @@ impl ForceModel {
     }
 }
 
-/// The `mjData` arrays [`ForceModel::state`] reads, and the model's
+/// Reads actuator `i` (a measured muscle named `name`) of `m`; its `shape` index is
+/// left 0.
+///
+/// # Safety
+/// `m` must be a valid compiled `mjModel` and `i < nactuator`.
+unsafe fn read(
+    m: *const mj::mjModel,
+    i: usize,
+    name: &str,
+) -> Result<(ForceModel, CurveShape), Refused> {
+    // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
+    // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
+    // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
+    // `trnid[2i] < ntendon` for a tendon transmission.
+    unsafe {
+        let model = &*m;
+        let refuse = |problem| Refused {
+            actuator: name.to_string(),
+            problem,
+        };
+        if *model.actuator_actearly.add(i) {
+            return Err(refuse(
+                "has actearly=\"true\" (its force uses the next activation)",
+            ));
+        }
+        if *model.actuator_trntype.add(i) == mj::mjtTrn::mjTRN_TENDON as c_int {
+            let tendon = usize::try_from(*model.actuator_trnid.add(2 * i)).unwrap_or(0);
+            if *model.tendon_actfrclimited.add(tendon) {
+                return Err(refuse(
+                    "is on a tendon with actuatorfrcrange (the force is scaled by all \
+                     actuators on it)",
+                ));
+            }
+        }
+        let out_adr = to_u32(*model.actuator_outadr.add(i));
+        let prm = |p: *const f64| {
+            let mut a = [0.0; 9];
+            a.copy_from_slice(std::slice::from_raw_parts(p.add(i * 10), 9));
+            a
+        };
+        let lr =
+            std::slice::from_raw_parts(model.actuator_lengthrange.add(2 * out_adr as usize), 2);
+        let fr = std::slice::from_raw_parts(model.actuator_forcerange.add(2 * i), 2);
+        let (force_lo, force_hi) = if *model.actuator_forcelimited.add(i) {
+            (fr[0], fr[1])
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+        let group = *model.actuator_group.add(i);
+        let gain = prm(model.actuator_gainprm);
+        let (shape, scale) = curves(
+            [lr[0], lr[1]],
+            *model.actuator_acc0.add(out_adr as usize),
+            &gain,
+            &prm(model.actuator_biasprm),
+        );
+        let force = ForceModel {
+            ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
+            out_adr,
+            act_adr: to_u32(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1),
+            shape: 0,
+            group_bit: if (0..=30).contains(&group) {
+                1 << group
+            } else {
+                0
+            },
+            muscle_bias: *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int,
+            lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
+            scale,
+            force_lo,
+            force_hi,
+        };
+        Ok((force, shape))
+    }
+}
+
+/// The `mjData` arrays [`FastModel::state`] reads, and the model's
 /// `opt.disableactuator`, read once per step.
 pub(crate) struct StepData {
     rownnz: *const c_int,
@@ -456,7 +528,7 @@ mod tests {
                 2.0,
             ),
         ] {
-            let c = MuscleCurves::new(lr, acc0, &gain, &bias);
+            let (c, s) = curves(lr, acc0, &gain, &bias);
             for _ in 0..20_000 {
                 let len = lr[0] + (lr[1] - lr[0]) * (4.0 * uniform() - 1.5);
                 let vel = (lr[1] - lr[0]) * 20.0 * (uniform() - 0.5);
@@ -468,9 +540,9 @@ mod tests {
                     )
                 };
                 // Reciprocals for divisions: a few ulps of the force scale apart.
-                let scale = c.g_neg_force.abs().max(c.p_neg_force_fpmax.abs()) * 4.0;
-                let gain = c.gain(len, vel);
-                let bias = c.bias(len, c.length(len));
+                let scale = s.neg_force.abs().max(s.p_neg_force_fpmax.abs()) * 4.0;
+                let gain = c.gain(&s, len, vel);
+                let bias = c.bias(&s, len, c.length(&s, len));
                 assert!(
                     (gain - g).abs() <= 1e-14 * scale,
                     "gain {len} {vel}: {gain} {g}"
