@@ -41,8 +41,8 @@ enum Passive {
     None,
 }
 
-/// What every step reads of a measured muscle (small, so that the muscles of a model
-/// stay in a few cache lines; its mapping is in `Instance::maps`).
+/// Where a measured muscle's inputs are in `mjData` (its mapping is in
+/// `Instance::maps`).
 #[derive(Debug, Clone)]
 struct Muscle {
     id: usize,
@@ -50,8 +50,16 @@ struct Muscle {
     ctrl_adr: usize,
     out_adr: usize,
     passive: Passive,
+}
+
+/// What every step reads of a measured muscle after its rates: 16 bytes, so that the
+/// muscles of a model stay in a few cache lines.
+#[derive(Debug, Clone, Copy)]
+struct Output {
     /// The mapping's `mass_kg`.
     mass_kg: f64,
+    /// Its actuator id (`1 + id` is its power's index in the output).
+    id: u32,
 }
 
 /// The layout of the sensor's output, `1 + nu + 4·terms + energy` values: whole-body power
@@ -65,6 +73,8 @@ pub struct Instance {
     muscles: Vec<Muscle>,
     /// Each muscle's mapping, in the order of `muscles`.
     maps: Vec<MappedMuscle>,
+    /// Each muscle's mass and id, in the order of `muscles`.
+    outputs: Vec<Output>,
     /// The muscles' energy models by groups of [`LANES`], the last one padded with
     /// copies of its last muscle's model (lanes are independent: a padding lane changes
     /// no other lane's bits; its rates are not used).
@@ -190,7 +200,6 @@ impl Instance {
                 ctrl_adr: a.ctrl_adr,
                 out_adr: a.out_adr,
                 passive: if bias { Passive::Muscle } else { Passive::None },
-                mass_kg: map.mass_kg,
             });
             maps.push(map);
         }
@@ -202,9 +211,18 @@ impl Instance {
             .map(|g| EnergyLanes::new(std::array::from_fn(|i| *g[i.min(g.len() - 1)].energy())))
             .collect();
         let max = |f: fn(&Muscle) -> usize| muscles.iter().map(f).max().unwrap_or(0);
+        let outputs = muscles
+            .iter()
+            .zip(&maps)
+            .map(|(m, map)| Output {
+                mass_kg: map.mass_kg,
+                id: u32::try_from(m.id).expect("an actuator id fits in u32 (nu is a C int)"),
+            })
+            .collect();
         Ok(Instance {
             lanes,
             maps,
+            outputs,
             max_ctrl_adr: max(|m| m.ctrl_adr),
             max_act_adr: max(|m| m.act_adr),
             max_out_adr: max(|m| m.out_adr),
@@ -395,9 +413,9 @@ impl Instance {
         sums: &mut Sums,
         rates: &mut LaneRates<N>,
     ) {
-        let end = (first + N).min(self.muscles.len());
-        // SAFETY: `first < end <= muscles.len()` (the groups cover the muscles).
-        let group = unsafe { self.muscles.get_unchecked(first..end) };
+        let end = (first + N).min(self.outputs.len());
+        // SAFETY: `first < end <= outputs.len()` (the groups cover the muscles).
+        let group = unsafe { self.outputs.get_unchecked(first..end) };
         let mut x = Lanes {
             stim: [0.0; N],
             act: [0.0; N],
@@ -444,7 +462,7 @@ impl Instance {
                 rates.total[lane] * k
             };
             // SAFETY: `1 + id <= nu < dim() <= out.len()`, checked by the caller.
-            unsafe { *out.get_unchecked_mut(1 + m.id) = power };
+            unsafe { *out.get_unchecked_mut(1 + m.id as usize) = power };
             sums.total += power;
             if self.terms {
                 sums.ha += rates.activation_heat[lane] * k;

@@ -137,12 +137,6 @@ pub(crate) fn curves(
 }
 
 impl CurveShape {
-    /// The gain's normalised fibre length L at an actuator length.
-    #[inline(always)]
-    fn length(&self, s: &CurveScale, len: f64) -> f64 {
-        self.g_range0 + (len - s.lr0) * s.inv_l0
-    }
-
     /// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]).
     #[inline(always)]
     fn force_length(&self, l: f64) -> f64 {
@@ -163,10 +157,9 @@ impl CurveShape {
         }
     }
 
-    /// The force-velocity factor FV at actuator velocity `vel`.
+    /// The force-velocity factor FV at normalised velocity `v` = vel / (L0·vmax).
     #[inline(always)]
-    fn force_velocity(&self, s: &CurveScale, vel: f64) -> f64 {
-        let v = vel * s.inv_l0_vmax;
+    fn force_velocity(&self, v: f64) -> f64 {
         if v <= -1.0 {
             0.0
         } else if v <= 0.0 {
@@ -178,50 +171,83 @@ impl CurveShape {
         }
     }
 
-    /// `mju_muscleGain`.
-    #[cfg(test)]
-    fn gain(&self, s: &CurveScale, len: f64, vel: f64) -> f64 {
-        s.neg_force * self.force_length(self.length(s, len)) * self.force_velocity(s, vel)
-    }
-
-    /// `mju_muscleBias`, given the gain's normalised length `l` of the same actuator
-    /// length.
+    /// `mju_muscleBias` at the bias's normalised length `l`, given −force·fpmax.
     #[inline(always)]
-    fn bias(&self, s: &CurveScale, len: f64, l: f64) -> f64 {
-        let l = if s.same_length {
-            l
-        } else {
-            self.p_range0 + (len - s.lr0) * s.p_inv_l0
-        };
+    fn bias(&self, l: f64, neg_force_fpmax: f64) -> f64 {
         if l <= 1.0 {
             0.0
         } else if l <= self.p_b {
             let x = (l - 1.0) * self.p_inv_b_1;
-            s.p_neg_force_fpmax * 0.5 * x * x
+            neg_force_fpmax * 0.5 * x * x
         } else {
             let x = (l - self.p_b) * self.p_inv_b_1;
-            s.p_neg_force_fpmax * (0.5 + x)
+            neg_force_fpmax * (0.5 + x)
         }
     }
 }
 
+impl CurveScale {
+    /// The gain's normalised fibre length L at an actuator length.
+    #[cfg(test)]
+    fn length(&self, shape: &CurveShape, len: f64) -> f64 {
+        shape.g_range0 + (len - self.lr0) * self.inv_l0
+    }
+
+    /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
+    #[cfg(test)]
+    fn gain(&self, shape: &CurveShape, len: f64, vel: f64) -> f64 {
+        self.neg_force
+            * shape.force_length(self.length(shape, len))
+            * shape.force_velocity(vel * self.inv_l0_vmax)
+    }
+
+    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`.
+    #[cfg(test)]
+    fn bias(&self, shape: &CurveShape, len: f64) -> f64 {
+        let l = shape.p_range0 + (len - self.lr0) * self.p_inv_l0;
+        shape.bias(l, self.p_neg_force_fpmax)
+    }
+}
+
 /// One measured muscle as `mj_fwdActuation` computes its force: what every step reads,
-/// in two cache lines (the curve shape is shared, in [`FastModel::shapes`]).
+/// in one cache line (the curve shape is shared, in [`FastModel::shapes`]; what few
+/// muscles need is in [`FastModel::extras`]).
 #[derive(Debug, Clone)]
+#[repr(C, align(64))]
 struct ForceModel {
+    /// L0 = LCEOPT, actuator length units (the mapping's).
+    lce_opt: f64,
+    lr0: f64,
+    inv_l0: f64,
+    inv_l0_vmax: f64,
+    neg_force: f64,
+    p_neg_force_fpmax: f64,
     ctrl_adr: u32,
     out_adr: u32,
     act_adr: u32,
     /// Index of its curve shape in [`FastModel::shapes`].
-    shape: u32,
-    /// `1 << group` for groups 0–30 (those `disableactuator` can disable), else 0.
-    group_bit: c_int,
-    muscle_bias: bool,
-    /// L0 = LCEOPT, actuator length units (the mapping's).
-    lce_opt: f64,
-    scale: CurveScale,
-    /// `forcerange`, or (−∞, ∞) when not limited (the same clip: nothing is below −∞ or
-    /// above ∞, NaN included).
+    shape: u16,
+    /// Its group if `disableactuator` can disable it (0–30), else [`NO_GROUP`].
+    group: u8,
+    /// [`MUSCLE_BIAS`], [`SAME_LENGTH`], [`LIMITED`].
+    flags: u8,
+}
+
+/// [`ForceModel::group`] of an actuator whose group `disableactuator` cannot disable.
+const NO_GROUP: u8 = u8::MAX;
+/// It has a muscle bias (else none).
+const MUSCLE_BIAS: u8 = 1;
+/// Its bias's normalised length is its gain's ([`CurveScale::same_length`]).
+const SAME_LENGTH: u8 = 2;
+/// Its force is clipped to `forcerange` ([`Extra`]).
+const LIMITED: u8 = 4;
+
+/// What a muscle without [`SAME_LENGTH`] or with [`LIMITED`] needs besides its
+/// [`ForceModel`].
+#[derive(Debug, Clone, Copy)]
+struct Extra {
+    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
+    p_inv_l0: f64,
     force_lo: f64,
     force_hi: f64,
 }
@@ -241,6 +267,8 @@ pub(crate) struct Refused {
 pub(crate) struct FastModel {
     /// In the order of the ids it was made from.
     forces: Vec<ForceModel>,
+    /// The same order: read only for muscles whose flags ask.
+    extras: Vec<Extra>,
     /// The distinct curve shapes.
     shapes: Vec<CurveShape>,
 }
@@ -262,11 +290,12 @@ impl FastModel {
     ) -> Result<FastModel, Refused> {
         let mut fast = FastModel {
             forces: Vec::with_capacity(ids.len()),
+            extras: Vec::with_capacity(ids.len()),
             shapes: Vec::new(),
         };
         for &i in ids {
             // SAFETY: as the caller promises.
-            let (force, shape) = unsafe { read(m, i, &names[i])? };
+            let (mut force, extra, shape) = unsafe { read(m, i, &names[i])? };
             let k = match fast.shapes.iter().position(|s| *s == shape) {
                 Some(k) => k,
                 None => {
@@ -274,10 +303,12 @@ impl FastModel {
                     fast.shapes.len() - 1
                 }
             };
-            fast.forces.push(ForceModel {
-                shape: u32::try_from(k).unwrap_or(u32::MAX),
-                ..force
-            });
+            force.shape = u16::try_from(k).map_err(|_| Refused {
+                actuator: names[i].clone(),
+                problem: "has more than 65536 distinct muscle curve shapes before it",
+            })?;
+            fast.forces.push(force);
+            fast.extras.push(extra);
         }
         Ok(fast)
     }
@@ -295,11 +326,11 @@ impl FastModel {
     /// this was read from, past `mj_fwdPosition` (actuator lengths and moments set).
     #[inline(always)]
     pub(crate) unsafe fn state(&self, k: usize, d: &StepData) -> Option<MuscleState> {
-        // SAFETY: as the caller promises: `k` < forces.len(), and `shape` is an index
-        // of `shapes` (set by `new`).
+        // SAFETY: as the caller promises: `k` < forces.len() = extras.len(), and `shape`
+        // is an index of `shapes` (set by `new`).
         let (f, c) = unsafe {
             let f = self.forces.get_unchecked(k);
-            (f, self.shapes.get_unchecked(f.shape as usize))
+            (f, self.shapes.get_unchecked(usize::from(f.shape)))
         };
         // SAFETY: as the caller promises: row `out_adr` of the sparse moment matrix has
         // `moment_rownnz` entries from `moment_rowadr`, with column indices < nv;
@@ -308,27 +339,8 @@ impl FastModel {
             let o = f.out_adr as usize;
             let nnz = (*d.rownnz.add(o)).max(0) as usize;
             let adr = *d.rowadr.add(o) as usize;
-            let moment = std::slice::from_raw_parts(d.moment.add(adr), nnz);
-            let colind = std::slice::from_raw_parts(d.colind.add(adr), nnz);
-            // MuJoCo's column indices are dof indices, 0 <= col < nv.
-            let qvel = |j: usize| *d.qvel.add(*colind.get_unchecked(j) as usize);
-            // Four partial sums, as mju_dotSparse.
-            let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
-            let mut j = 0;
-            while j + 4 <= nnz {
-                s0 += *moment.get_unchecked(j) * qvel(j);
-                s1 += *moment.get_unchecked(j + 1) * qvel(j + 1);
-                s2 += *moment.get_unchecked(j + 2) * qvel(j + 2);
-                s3 += *moment.get_unchecked(j + 3) * qvel(j + 3);
-                j += 4;
-            }
-            let mut velocity = (s0 + s2) + (s1 + s3);
-            while j < nnz {
-                velocity += *moment.get_unchecked(j) * qvel(j);
-                j += 1;
-            }
             (
-                velocity,
+                dot_sparse(d.moment.add(adr), d.colind.add(adr), d.qvel, nnz),
                 *d.length.add(o),
                 *d.act.add(f.act_adr as usize),
                 *d.ctrl.add(f.ctrl_adr as usize),
@@ -337,26 +349,35 @@ impl FastModel {
         if !(ctrl + act + len + velocity).is_finite() {
             return None;
         }
-        let s = &f.scale;
-        let l = c.length(s, len);
+        let l = c.g_range0 + (len - f.lr0) * f.inv_l0;
         let fl = c.force_length(l);
-        let bias = if f.muscle_bias {
-            c.bias(s, len, l)
-        } else {
+        // SAFETY: `k` < extras.len(), as above.
+        let extra = || unsafe { self.extras.get_unchecked(k) };
+        let bias = if f.flags & MUSCLE_BIAS == 0 {
             0.0
+        } else if f.flags & SAME_LENGTH != 0 {
+            c.bias(l, f.p_neg_force_fpmax)
+        } else {
+            let l = c.p_range0 + (len - f.lr0) * extra().p_inv_l0;
+            c.bias(l, f.p_neg_force_fpmax)
         };
         // A disabled group: the force is 0 (mj_actuatorDisabled).
-        let force = if d.disableactuator & f.group_bit != 0 {
+        let force = if f.group != NO_GROUP && (d.disableactuator >> f.group) & 1 != 0 {
             0.0
         } else {
-            let force = s.neg_force * fl * c.force_velocity(s, velocity) * act + bias;
-            // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
-            if force < f.force_lo {
-                f.force_lo
-            } else if force > f.force_hi {
-                f.force_hi
-            } else {
+            let force = f.neg_force * fl * c.force_velocity(velocity * f.inv_l0_vmax) * act + bias;
+            if f.flags & LIMITED == 0 {
                 force
+            } else {
+                // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
+                let e = extra();
+                if force < e.force_lo {
+                    e.force_lo
+                } else if force > e.force_hi {
+                    e.force_hi
+                } else {
+                    force
+                }
             }
         };
         Some(MuscleState {
@@ -371,6 +392,57 @@ impl FastModel {
     }
 }
 
+/// `mju_dotSparse(moment, qvel, nnz, colind)`: four partial sums, added as
+/// (s0 + s2) + (s1 + s3), then the rest in order (MuJoCo's own order without AVX; the
+/// same sums in vector lanes with it).
+///
+/// # Safety
+/// `moment` and `colind` must hold `nnz` values, and `qvel` an entry for every index
+/// in `colind`.
+#[inline(always)]
+unsafe fn dot_sparse(
+    moment: *const f64,
+    colind: *const c_int,
+    qvel: *const f64,
+    nnz: usize,
+) -> f64 {
+    // SAFETY: as the caller promises.
+    unsafe {
+        let q = |j: usize| *qvel.add(*colind.add(j) as usize);
+        let mut j = 0;
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+        let mut velocity = {
+            use std::arch::x86_64::*;
+            let mut sum = _mm256_setzero_pd();
+            while j + 4 <= nnz {
+                let qv = _mm256_set_pd(q(j + 3), q(j + 2), q(j + 1), q(j));
+                sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(moment.add(j)), qv));
+                j += 4;
+            }
+            // [s0 + s2, s1 + s3], then their sum
+            let pair = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
+            _mm_cvtsd_f64(pair) + _mm_cvtsd_f64(_mm_unpackhi_pd(pair, pair))
+        };
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+        let mut velocity = {
+            let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
+            while j + 4 <= nnz {
+                s0 += *moment.add(j) * q(j);
+                s1 += *moment.add(j + 1) * q(j + 1);
+                s2 += *moment.add(j + 2) * q(j + 2);
+                s3 += *moment.add(j + 3) * q(j + 3);
+                j += 4;
+            }
+            (s0 + s2) + (s1 + s3)
+        };
+        while j < nnz {
+            velocity += *moment.add(j) * q(j);
+            j += 1;
+        }
+        velocity
+    }
+}
+
 /// Reads actuator `i` (a measured muscle named `name`) of `m`; its `shape` index is
 /// left 0.
 ///
@@ -380,7 +452,7 @@ unsafe fn read(
     m: *const mj::mjModel,
     i: usize,
     name: &str,
-) -> Result<(ForceModel, CurveShape), Refused> {
+) -> Result<(ForceModel, Extra, CurveShape), Refused> {
     // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
     // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
     // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
@@ -414,11 +486,7 @@ unsafe fn read(
         let lr =
             std::slice::from_raw_parts(model.actuator_lengthrange.add(2 * out_adr as usize), 2);
         let fr = std::slice::from_raw_parts(model.actuator_forcerange.add(2 * i), 2);
-        let (force_lo, force_hi) = if *model.actuator_forcelimited.add(i) {
-            (fr[0], fr[1])
-        } else {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        };
+        let limited = *model.actuator_forcelimited.add(i);
         let group = *model.actuator_group.add(i);
         let gain = prm(model.actuator_gainprm);
         let (shape, scale) = curves(
@@ -427,23 +495,32 @@ unsafe fn read(
             &gain,
             &prm(model.actuator_biasprm),
         );
+        let muscle_bias = *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int;
         let force = ForceModel {
+            lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
+            lr0: scale.lr0,
+            inv_l0: scale.inv_l0,
+            inv_l0_vmax: scale.inv_l0_vmax,
+            neg_force: scale.neg_force,
+            p_neg_force_fpmax: scale.p_neg_force_fpmax,
             ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
             out_adr,
             act_adr: to_u32(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1),
             shape: 0,
-            group_bit: if (0..=30).contains(&group) {
-                1 << group
-            } else {
-                0
-            },
-            muscle_bias: *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int,
-            lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
-            scale,
-            force_lo,
-            force_hi,
+            group: u8::try_from(group)
+                .ok()
+                .filter(|g| *g <= 30)
+                .unwrap_or(NO_GROUP),
+            flags: u8::from(muscle_bias) * MUSCLE_BIAS
+                + u8::from(scale.same_length) * SAME_LENGTH
+                + u8::from(limited) * LIMITED,
         };
-        Ok((force, shape))
+        let extra = Extra {
+            p_inv_l0: scale.p_inv_l0,
+            force_lo: fr[0],
+            force_hi: fr[1],
+        };
+        Ok((force, extra, shape))
     }
 }
 
@@ -541,8 +618,8 @@ mod tests {
                 };
                 // Reciprocals for divisions: a few ulps of the force scale apart.
                 let scale = s.neg_force.abs().max(s.p_neg_force_fpmax.abs()) * 4.0;
-                let gain = c.gain(&s, len, vel);
-                let bias = c.bias(&s, len, c.length(&s, len));
+                let gain = s.gain(&c, len, vel);
+                let bias = s.bias(&c, len);
                 assert!(
                     (gain - g).abs() <= 1e-14 * scale,
                     "gain {len} {vel}: {gain} {g}"
