@@ -34,64 +34,65 @@ fn max_minval(x: f64) -> f64 {
     }
 }
 
-/// The parts of `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17
-/// (`engine_util_misc.c`) that depend only on an actuator's curve shape (`range`,
-/// `lmin`, `lmax`, `fvmax` and the bias's `range` and `lmax`), worked out once and shared
-/// by the muscles that have the same shape (most models have one or a few): each
-/// division by a parameter is a multiplication by its reciprocal, so the values are
-/// within a few ulps of MuJoCo's, not the same bits (`gain_and_bias_are_mujocos`
-/// checks them against MuJoCo's own).
+/// The per-muscle part of `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17
+/// (`engine_util_misc.c`) for one actuator, with everything that depends only on the
+/// parameters worked out once: each division by a parameter is a multiplication by its
+/// reciprocal, and FL's two halves each use one reciprocal (a − lmin = 1 − a and
+/// b − 1 = lmax − b up to rounding), so the values are within a few ulps of MuJoCo's,
+/// not the same bits (`gain_and_bias_are_mujocos` checks them against MuJoCo's own).
+/// The curves' segments are chosen without branches ([`select`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CurveShape {
-    g_range0: f64,
-    lmin: f64,
-    lmax: f64,
-    a: f64,
-    b: f64,
-    /// 1 / mjMAX(mjMINVAL, a − lmin), 1 / mjMAX(mjMINVAL, 1 − a),
-    /// 1 / mjMAX(mjMINVAL, b − 1), 1 / mjMAX(mjMINVAL, lmax − b)
-    inv_a_lmin: f64,
-    inv_1_a: f64,
-    inv_b_1: f64,
-    inv_lmax_b: f64,
-    fvmax: f64,
-    /// fvmax − 1 and 1 / mjMAX(mjMINVAL, fvmax − 1)
-    y: f64,
-    inv_y: f64,
-    p_range0: f64,
-    p_b: f64,
-    /// 1 / mjMAX(mjMINVAL, b − 1) of the bias parameters
-    p_inv_b_1: f64,
-}
-
-/// The parts of the two functions that depend on the actuator's own length range, force
-/// and `vmax`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CurveScale {
+pub(crate) struct MuscleCurves {
     lr0: f64,
     /// 1 / mjMAX(mjMINVAL, L0)
     inv_l0: f64,
+    g_range0: f64,
+    lmin: f64,
+    lmax: f64,
+    /// (lmin + 1)/2 and (1 + lmax)/2
+    a: f64,
+    b: f64,
+    /// 1 / mjMAX(mjMINVAL, 1 − a) and 1 / mjMAX(mjMINVAL, b − 1)
+    inv_left: f64,
+    inv_right: f64,
     /// 1 / mjMAX(mjMINVAL, L0·vmax)
     inv_l0_vmax: f64,
     /// −force (scaled by acc0 when negative)
     neg_force: f64,
-    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
-    p_inv_l0: f64,
     /// −force·fpmax of the bias parameters
     p_neg_force_fpmax: f64,
-    /// Whether the bias's normalised length is the gain's (a `<muscle>`, whose compiler
-    /// copies its gain parameters into its bias parameters).
-    same_length: bool,
 }
 
-/// Splits one actuator's `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)` and
-/// `mju_muscleBias(len, lengthrange, acc0, biasprm)` into shape and scale.
+/// The force-velocity curve's parameters (`fvmax`), shared by the muscles that have the
+/// same.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct VelocityShape {
+    fvmax: f64,
+    /// fvmax − 1 and 1 / mjMAX(mjMINVAL, fvmax − 1)
+    y: f64,
+    inv_y: f64,
+}
+
+/// The bias's own length parameters, for a muscle whose bias parameters are not its
+/// gain's (else the gain's are used: a `<muscle>`'s compiler copies them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BiasShape {
+    p_range0: f64,
+    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
+    p_inv_l0: f64,
+    /// (1 + lmax)/2 of the bias parameters and 1 / mjMAX(mjMINVAL, that − 1)
+    p_b: f64,
+    p_inv_b_1: f64,
+}
+
+/// One actuator's curves from its `lengthrange`, `acc0`, `gainprm` and `biasprm`; the
+/// flag says whether its bias parameters are its gain's.
 pub(crate) fn curves(
     lengthrange: [f64; 2],
     acc0: f64,
     gain: &[f64; 9],
     bias: &[f64; 9],
-) -> (CurveShape, CurveScale) {
+) -> (MuscleCurves, VelocityShape, BiasShape, bool) {
     let force = |prm: &[f64; 9]| {
         if prm[2] < 0.0 {
             prm[3] / max_minval(acc0)
@@ -106,130 +107,147 @@ pub(crate) fn curves(
     let b = 0.5 * (1.0 + lmax);
     let y = fvmax - 1.0;
     let p_b = 0.5 * (1.0 + bias[5]);
-    let (inv_l0, p_inv_l0) = (inv(l0(gain)), inv(l0(bias)));
-    let shape = CurveShape {
+    let curves = MuscleCurves {
+        lr0: lengthrange[0],
+        inv_l0: inv(l0(gain)),
         g_range0: gain[0],
         lmin,
         lmax,
         a,
         b,
-        inv_a_lmin: inv(a - lmin),
-        inv_1_a: inv(1.0 - a),
-        inv_b_1: inv(b - 1.0),
-        inv_lmax_b: inv(lmax - b),
+        inv_left: inv(1.0 - a),
+        inv_right: inv(b - 1.0),
+        inv_l0_vmax: inv(l0(gain) * vmax),
+        neg_force: -force(gain),
+        p_neg_force_fpmax: -force(bias) * bias[7],
+    };
+    let velocity = VelocityShape {
         fvmax,
         y,
         inv_y: inv(y),
+    };
+    let bias_shape = BiasShape {
         p_range0: bias[0],
+        p_inv_l0: inv(l0(bias)),
         p_b,
         p_inv_b_1: inv(p_b - 1.0),
     };
-    let scale = CurveScale {
-        lr0: lengthrange[0],
-        inv_l0,
-        inv_l0_vmax: inv(l0(gain) * vmax),
-        neg_force: -force(gain),
-        p_inv_l0,
-        p_neg_force_fpmax: -force(bias) * bias[7],
-        same_length: bias[0] == gain[0] && p_inv_l0 == inv_l0,
-    };
-    (shape, scale)
+    (curves, velocity, bias_shape, gain == bias)
 }
 
-impl CurveShape {
+impl MuscleCurves {
+    /// The gain's normalised fibre length L at an actuator length.
+    #[inline(always)]
+    fn length(&self, len: f64) -> f64 {
+        self.g_range0 + (len - self.lr0) * self.inv_l0
+    }
+
     /// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]).
     #[inline(always)]
     fn force_length(&self, l: f64) -> f64 {
+        let left = l <= 1.0;
+        // a < l <= 1 or 1 < l <= b: the segments 1 − x²/2
+        let inner = select(left, l > self.a, l <= self.b);
+        let d = select(
+            left,
+            select(inner, 1.0 - l, l - self.lmin),
+            select(inner, l - 1.0, self.lmax - l),
+        );
+        let x = d * select(left, self.inv_left, self.inv_right);
+        let half = 0.5 * x * x;
+        let fl = select(inner, 1.0 - half, half);
         if l < self.lmin || l > self.lmax {
             0.0
-        } else if l <= self.a {
-            let x = (l - self.lmin) * self.inv_a_lmin;
-            0.5 * x * x
-        } else if l <= 1.0 {
-            let x = (1.0 - l) * self.inv_1_a;
-            1.0 - 0.5 * x * x
-        } else if l <= self.b {
-            let x = (l - 1.0) * self.inv_b_1;
-            1.0 - 0.5 * x * x
         } else {
-            let x = (self.lmax - l) * self.inv_lmax_b;
-            0.5 * x * x
+            fl
         }
-    }
-
-    /// The force-velocity factor FV at normalised velocity `v` = vel / (L0·vmax).
-    #[inline(always)]
-    fn force_velocity(&self, v: f64) -> f64 {
-        if v <= -1.0 {
-            0.0
-        } else if v <= 0.0 {
-            (v + 1.0) * (v + 1.0)
-        } else if v <= self.y {
-            self.fvmax - (self.y - v) * (self.y - v) * self.inv_y
-        } else {
-            self.fvmax
-        }
-    }
-
-    /// `mju_muscleBias` at the bias's normalised length `l`, given −force·fpmax.
-    #[inline(always)]
-    fn bias(&self, l: f64, neg_force_fpmax: f64) -> f64 {
-        if l <= 1.0 {
-            0.0
-        } else if l <= self.p_b {
-            let x = (l - 1.0) * self.p_inv_b_1;
-            neg_force_fpmax * 0.5 * x * x
-        } else {
-            let x = (l - self.p_b) * self.p_inv_b_1;
-            neg_force_fpmax * (0.5 + x)
-        }
-    }
-}
-
-impl CurveScale {
-    /// The gain's normalised fibre length L at an actuator length.
-    #[cfg(test)]
-    fn length(&self, shape: &CurveShape, len: f64) -> f64 {
-        shape.g_range0 + (len - self.lr0) * self.inv_l0
     }
 
     /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
     #[cfg(test)]
-    fn gain(&self, shape: &CurveShape, len: f64, vel: f64) -> f64 {
+    fn gain(&self, v: &VelocityShape, len: f64, vel: f64) -> f64 {
         self.neg_force
-            * shape.force_length(self.length(shape, len))
-            * shape.force_velocity(vel * self.inv_l0_vmax)
+            * self.force_length(self.length(len))
+            * v.force_velocity(vel * self.inv_l0_vmax)
     }
 
-    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`.
+    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)` (`same`: the bias parameters
+    /// are the gain's).
     #[cfg(test)]
-    fn bias(&self, shape: &CurveShape, len: f64) -> f64 {
-        let l = shape.p_range0 + (len - self.lr0) * self.p_inv_l0;
-        shape.bias(l, self.p_neg_force_fpmax)
+    fn bias(&self, p: &BiasShape, same: bool, len: f64) -> f64 {
+        if same {
+            muscle_bias(
+                self.length(len),
+                self.b,
+                self.inv_right,
+                self.p_neg_force_fpmax,
+            )
+        } else {
+            let l = p.p_range0 + (len - self.lr0) * p.p_inv_l0;
+            muscle_bias(l, p.p_b, p.p_inv_b_1, self.p_neg_force_fpmax)
+        }
+    }
+}
+
+impl VelocityShape {
+    /// The force-velocity factor FV at normalised velocity `v` = vel / (L0·vmax).
+    #[inline(always)]
+    fn force_velocity(&self, v: f64) -> f64 {
+        let shortening = v <= 0.0;
+        let t = select(shortening, v + 1.0, self.y - v);
+        let q = t * t;
+        let fv = select(shortening, q, self.fvmax - q * self.inv_y);
+        if v <= -1.0 {
+            0.0
+        } else if v > self.y {
+            self.fvmax
+        } else {
+            fv
+        }
+    }
+}
+
+/// `if c { a } else { b }` without a branch (both are computed): which segment of a curve
+/// a muscle is on is data that a branch predictor guesses badly over many muscles.
+#[inline(always)]
+fn select<T>(c: bool, a: T, b: T) -> T {
+    std::hint::select_unpredictable(c, a, b)
+}
+
+/// `mju_muscleBias` at the bias's normalised length `l`, with its `b`, 1/(b − 1) and
+/// −force·fpmax.
+#[inline(always)]
+fn muscle_bias(l: f64, b: f64, inv_b_1: f64, neg_force_fpmax: f64) -> f64 {
+    let below_b = l <= b;
+    let x = (l - select(below_b, 1.0, b)) * inv_b_1;
+    let p = select(
+        below_b,
+        neg_force_fpmax * 0.5 * x * x,
+        neg_force_fpmax * (0.5 + x),
+    );
+    if l <= 1.0 {
+        0.0
+    } else {
+        p
     }
 }
 
 /// One measured muscle as `mj_fwdActuation` computes its force: what every step reads,
-/// in one cache line (the curve shape is shared, in [`FastModel::shapes`]; what few
-/// muscles need is in [`FastModel::extras`]).
+/// in two cache lines (what few muscles need is in [`FastModel::extras`]).
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct ForceModel {
+    curves: MuscleCurves,
     /// L0 = LCEOPT, actuator length units (the mapping's).
     lce_opt: f64,
-    lr0: f64,
-    inv_l0: f64,
-    inv_l0_vmax: f64,
-    neg_force: f64,
-    p_neg_force_fpmax: f64,
     ctrl_adr: u32,
     out_adr: u32,
     act_adr: u32,
-    /// Index of its curve shape in [`FastModel::shapes`].
-    shape: u16,
+    /// Index of its force-velocity shape in [`FastModel::velocity_shapes`].
+    velocity_shape: u16,
     /// Its group if `disableactuator` can disable it (0–30), else [`NO_GROUP`].
     group: u8,
-    /// [`MUSCLE_BIAS`], [`SAME_LENGTH`], [`LIMITED`].
+    /// [`MUSCLE_BIAS`], [`SAME_BIAS`], [`LIMITED`].
     flags: u8,
 }
 
@@ -237,17 +255,16 @@ struct ForceModel {
 const NO_GROUP: u8 = u8::MAX;
 /// It has a muscle bias (else none).
 const MUSCLE_BIAS: u8 = 1;
-/// Its bias's normalised length is its gain's ([`CurveScale::same_length`]).
-const SAME_LENGTH: u8 = 2;
+/// Its bias parameters are its gain's (else its [`BiasShape`] is in [`Extra`]).
+const SAME_BIAS: u8 = 2;
 /// Its force is clipped to `forcerange` ([`Extra`]).
 const LIMITED: u8 = 4;
 
-/// What a muscle without [`SAME_LENGTH`] or with [`LIMITED`] needs besides its
+/// What a muscle without [`SAME_BIAS`] or with [`LIMITED`] needs besides its
 /// [`ForceModel`].
 #[derive(Debug, Clone, Copy)]
 struct Extra {
-    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
-    p_inv_l0: f64,
+    bias: BiasShape,
     force_lo: f64,
     force_hi: f64,
 }
@@ -269,8 +286,8 @@ pub(crate) struct FastModel {
     forces: Vec<ForceModel>,
     /// The same order: read only for muscles whose flags ask.
     extras: Vec<Extra>,
-    /// The distinct curve shapes.
-    shapes: Vec<CurveShape>,
+    /// The distinct force-velocity shapes.
+    velocity_shapes: Vec<VelocityShape>,
 }
 
 fn to_u32(i: c_int) -> u32 {
@@ -291,21 +308,21 @@ impl FastModel {
         let mut fast = FastModel {
             forces: Vec::with_capacity(ids.len()),
             extras: Vec::with_capacity(ids.len()),
-            shapes: Vec::new(),
+            velocity_shapes: Vec::new(),
         };
         for &i in ids {
             // SAFETY: as the caller promises.
             let (mut force, extra, shape) = unsafe { read(m, i, &names[i])? };
-            let k = match fast.shapes.iter().position(|s| *s == shape) {
+            let k = match fast.velocity_shapes.iter().position(|s| *s == shape) {
                 Some(k) => k,
                 None => {
-                    fast.shapes.push(shape);
-                    fast.shapes.len() - 1
+                    fast.velocity_shapes.push(shape);
+                    fast.velocity_shapes.len() - 1
                 }
             };
-            force.shape = u16::try_from(k).map_err(|_| Refused {
+            force.velocity_shape = u16::try_from(k).map_err(|_| Refused {
                 actuator: names[i].clone(),
-                problem: "has more than 65536 distinct muscle curve shapes before it",
+                problem: "has more than 65536 distinct fvmax values before it",
             })?;
             fast.forces.push(force);
             fast.extras.push(extra);
@@ -326,11 +343,15 @@ impl FastModel {
     /// this was read from, past `mj_fwdPosition` (actuator lengths and moments set).
     #[inline(always)]
     pub(crate) unsafe fn state(&self, k: usize, d: &StepData) -> Option<MuscleState> {
-        // SAFETY: as the caller promises: `k` < forces.len() = extras.len(), and `shape`
-        // is an index of `shapes` (set by `new`).
-        let (f, c) = unsafe {
+        // SAFETY: as the caller promises: `k` < forces.len() = extras.len(), and
+        // `velocity_shape` is an index of `velocity_shapes` (set by `new`).
+        let (f, v) = unsafe {
             let f = self.forces.get_unchecked(k);
-            (f, self.shapes.get_unchecked(usize::from(f.shape)))
+            (
+                f,
+                self.velocity_shapes
+                    .get_unchecked(usize::from(f.velocity_shape)),
+            )
         };
         // SAFETY: as the caller promises: row `out_adr` of the sparse moment matrix has
         // `moment_rownnz` entries from `moment_rowadr`, with column indices < nv;
@@ -349,23 +370,25 @@ impl FastModel {
         if !(ctrl + act + len + velocity).is_finite() {
             return None;
         }
-        let l = c.g_range0 + (len - f.lr0) * f.inv_l0;
+        let c = &f.curves;
+        let l = c.length(len);
         let fl = c.force_length(l);
         // SAFETY: `k` < extras.len(), as above.
         let extra = || unsafe { self.extras.get_unchecked(k) };
         let bias = if f.flags & MUSCLE_BIAS == 0 {
             0.0
-        } else if f.flags & SAME_LENGTH != 0 {
-            c.bias(l, f.p_neg_force_fpmax)
+        } else if f.flags & SAME_BIAS != 0 {
+            muscle_bias(l, c.b, c.inv_right, c.p_neg_force_fpmax)
         } else {
-            let l = c.p_range0 + (len - f.lr0) * extra().p_inv_l0;
-            c.bias(l, f.p_neg_force_fpmax)
+            let p = &extra().bias;
+            let l = p.p_range0 + (len - c.lr0) * p.p_inv_l0;
+            muscle_bias(l, p.p_b, p.p_inv_b_1, c.p_neg_force_fpmax)
         };
         // A disabled group: the force is 0 (mj_actuatorDisabled).
         let force = if f.group != NO_GROUP && (d.disableactuator >> f.group) & 1 != 0 {
             0.0
         } else {
-            let force = f.neg_force * fl * c.force_velocity(velocity * f.inv_l0_vmax) * act + bias;
+            let force = c.neg_force * fl * v.force_velocity(velocity * c.inv_l0_vmax) * act + bias;
             if f.flags & LIMITED == 0 {
                 force
             } else {
@@ -443,8 +466,8 @@ unsafe fn dot_sparse(
     }
 }
 
-/// Reads actuator `i` (a measured muscle named `name`) of `m`; its `shape` index is
-/// left 0.
+/// Reads actuator `i` (a measured muscle named `name`) of `m`, and its force-velocity
+/// shape (its index is left 0).
 ///
 /// # Safety
 /// `m` must be a valid compiled `mjModel` and `i < nactuator`.
@@ -452,7 +475,7 @@ unsafe fn read(
     m: *const mj::mjModel,
     i: usize,
     name: &str,
-) -> Result<(ForceModel, Extra, CurveShape), Refused> {
+) -> Result<(ForceModel, Extra, VelocityShape), Refused> {
     // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
     // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
     // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
@@ -489,7 +512,7 @@ unsafe fn read(
         let limited = *model.actuator_forcelimited.add(i);
         let group = *model.actuator_group.add(i);
         let gain = prm(model.actuator_gainprm);
-        let (shape, scale) = curves(
+        let (curves, velocity, bias_shape, same_bias) = curves(
             [lr[0], lr[1]],
             *model.actuator_acc0.add(out_adr as usize),
             &gain,
@@ -497,30 +520,26 @@ unsafe fn read(
         );
         let muscle_bias = *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int;
         let force = ForceModel {
+            curves,
             lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
-            lr0: scale.lr0,
-            inv_l0: scale.inv_l0,
-            inv_l0_vmax: scale.inv_l0_vmax,
-            neg_force: scale.neg_force,
-            p_neg_force_fpmax: scale.p_neg_force_fpmax,
             ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
             out_adr,
             act_adr: to_u32(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1),
-            shape: 0,
+            velocity_shape: 0,
             group: u8::try_from(group)
                 .ok()
                 .filter(|g| *g <= 30)
                 .unwrap_or(NO_GROUP),
             flags: u8::from(muscle_bias) * MUSCLE_BIAS
-                + u8::from(scale.same_length) * SAME_LENGTH
+                + u8::from(same_bias) * SAME_BIAS
                 + u8::from(limited) * LIMITED,
         };
         let extra = Extra {
-            p_inv_l0: scale.p_inv_l0,
+            bias: bias_shape,
             force_lo: fr[0],
             force_hi: fr[1],
         };
-        Ok((force, extra, shape))
+        Ok((force, extra, velocity))
     }
 }
 
@@ -605,7 +624,7 @@ mod tests {
                 2.0,
             ),
         ] {
-            let (c, s) = curves(lr, acc0, &gain, &bias);
+            let (c, v, p, same) = curves(lr, acc0, &gain, &bias);
             for _ in 0..20_000 {
                 let len = lr[0] + (lr[1] - lr[0]) * (4.0 * uniform() - 1.5);
                 let vel = (lr[1] - lr[0]) * 20.0 * (uniform() - 0.5);
@@ -617,9 +636,9 @@ mod tests {
                     )
                 };
                 // Reciprocals for divisions: a few ulps of the force scale apart.
-                let scale = s.neg_force.abs().max(s.p_neg_force_fpmax.abs()) * 4.0;
-                let gain = s.gain(&c, len, vel);
-                let bias = s.bias(&c, len);
+                let scale = c.neg_force.abs().max(c.p_neg_force_fpmax.abs()) * 4.0;
+                let gain = c.gain(&v, len, vel);
+                let bias = c.bias(&p, same, len);
                 assert!(
                     (gain - g).abs() <= 1e-14 * scale,
                     "gain {len} {vel}: {gain} {g}"
