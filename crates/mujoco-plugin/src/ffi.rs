@@ -10,7 +10,7 @@ use metab_mujoco_map::{ActuatorParams, GAIN_PARAMS};
 use mujoco_rs::mujoco_c as mj;
 
 use crate::config::{Config, ConfigError, ATTRIBUTES};
-use crate::instance::{ActuatorView, Instance, MuscleStates};
+use crate::instance::{ActuatorView, Instance, Lanes, MuscleStates, LANES};
 use crate::position::{actuation_disabled, sleep_enabled, FastModel, StepData};
 
 /// The plugin's name in MJCF (`<plugin plugin="metab.energy">`): computed at the
@@ -483,10 +483,10 @@ struct FastStates<'a> {
 
 impl MuscleStates for FastStates<'_> {
     #[inline(always)]
-    fn state(&mut self, k: usize) -> Option<metab_energy::MuscleState> {
-        // SAFETY: `compute_states` passes `k` < the number of measured muscles, which
-        // `forces` has; `step` was read from the mjData being computed.
-        unsafe { self.forces.state(k, self.step) }
+    fn states(&mut self, first: usize, n: usize, x: &mut Lanes, bad: &mut [bool; LANES]) {
+        // SAFETY: `compute_states` passes groups of the measured muscles, which `forces`
+        // has; `step` was read from the mjData being computed.
+        unsafe { self.forces.states(first, n, self.step, x, bad) }
     }
 }
 

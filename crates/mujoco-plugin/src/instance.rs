@@ -7,7 +7,7 @@ use metab_mujoco_map::{
 };
 
 /// Muscles whose energy rates are evaluated together ([`EnergyLanes`]).
-const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
 
 use crate::config::{Config, ConfigError};
 
@@ -361,9 +361,8 @@ impl Instance {
         self.compute_states(given, energy_j, out)
     }
 
-    /// As [`Instance::compute`], with the `k`-th measured muscle's state (in
-    /// [`Instance::measured_ids`] order) given by `states`.
-    pub fn compute_states(
+    /// As [`Instance::compute`], with the measured muscles' states given by `states`.
+    pub(crate) fn compute_states(
         &self,
         mut states: impl MuscleStates,
         energy_j: f64,
@@ -400,49 +399,39 @@ impl Instance {
         }
         body
     }
-    /// The muscles of the group from the `first`-th (at most `N`, the rest of `lanes`
-    /// padding): their states into `lanes`, their powers into `out` and `sums`. The
+    /// The muscles of the group from the `first`-th (at most [`LANES`], the rest of
+    /// `lanes` padding): their states into `lanes`, their powers into `out` and `sums`. The
     /// output addresses were checked by the caller.
     #[inline(always)]
-    fn group<const N: usize>(
+    fn group(
         &self,
-        lanes: &EnergyLanes<N>,
+        lanes: &EnergyLanes<LANES>,
         first: usize,
         states: &mut impl MuscleStates,
         out: &mut [f64],
         sums: &mut Sums,
-        rates: &mut LaneRates<N>,
+        rates: &mut LaneRates<LANES>,
     ) {
-        let end = (first + N).min(self.outputs.len());
+        let end = (first + LANES).min(self.outputs.len());
         // SAFETY: `first < end <= outputs.len()` (the groups cover the muscles).
         let group = unsafe { self.outputs.get_unchecked(first..end) };
-        let mut x = Lanes {
-            stim: [0.0; N],
-            act: [0.0; N],
-            lce: [1.0; N],
-            lce_opt: [1.0; N],
-            vce: [0.0; N],
-            fce: [0.0; N],
-            fiso: [1.0; N],
-        };
-        let mut bad = [false; N];
-        for (lane, bad) in bad.iter_mut().enumerate().take(group.len()) {
-            match states.state(first + lane) {
-                Some(s) => {
-                    x.stim[lane] = s.stim;
-                    x.act[lane] = s.act;
-                    x.lce[lane] = s.lce;
-                    x.lce_opt[lane] = s.lce_opt;
-                    x.vce[lane] = s.vce;
-                    x.fce[lane] = s.fce;
-                    x.fiso[lane] = s.fiso;
-                }
-                None => {
-                    // Its power is NaN; its terms are those of this resting state.
-                    *bad = true;
-                    x.fiso[lane] = 0.0;
-                }
-            }
+        let mut x = Lanes::RESTING;
+        let mut bad = [false; LANES];
+        states.states(first, group.len(), &mut x, &mut bad);
+        for (lane, _) in bad.iter().enumerate().filter(|(_, b)| **b) {
+            // Its power is NaN; its terms are those of this resting state.
+            x.set(
+                lane,
+                &MuscleState {
+                    stim: 0.0,
+                    act: 0.0,
+                    lce: 1.0,
+                    lce_opt: 1.0,
+                    vce: 0.0,
+                    fce: 0.0,
+                    fiso: 0.0,
+                },
+            );
         }
         let lane_states = LaneStates {
             stim: &x.stim,
@@ -490,11 +479,14 @@ impl<F: FnMut(usize, usize) -> (f64, f64)> VelocityForce for F {
     }
 }
 
-/// Each measured muscle's state for [`Instance::compute_states`].
-pub trait MuscleStates {
-    /// The energy model's state of the `k`-th measured muscle (in
-    /// [`Instance::measured_ids`] order), `None` when an input is not finite.
-    fn state(&mut self, k: usize) -> Option<MuscleState>;
+/// The measured muscles' states for [`Instance::compute_states`], by groups of
+/// [`LANES`].
+pub(crate) trait MuscleStates {
+    /// The energy model's states of the `n` (≤ [`LANES`]) measured muscles from the
+    /// `first`-th (in [`Instance::measured_ids`] order) into lanes `0..n` of `x`, with
+    /// `bad[lane]` set where an input is not finite (that lane's state is then replaced
+    /// by a resting one). Lanes from `n` on are padding: anything finite.
+    fn states(&mut self, first: usize, n: usize, x: &mut Lanes, bad: &mut [bool; LANES]);
 }
 
 /// The states from `mjData`'s arrays and each muscle's velocity and force, through the
@@ -510,33 +502,66 @@ struct Given<'a, V> {
 
 impl<V: VelocityForce> MuscleStates for Given<'_, V> {
     #[inline(always)]
-    fn state(&mut self, k: usize) -> Option<MuscleState> {
-        // SAFETY: `k` < the number of muscles (the groups tile them), and every address
-        // is at most the maximum `compute_with` checked.
-        unsafe {
-            let m = self.muscles.get_unchecked(k);
-            let (velocity, force) = self.velocity_force.get(k, m.out_adr);
-            self.maps.get_unchecked(k).lane_state(
-                *self.ctrl.get_unchecked(m.ctrl_adr),
-                *self.act.get_unchecked(m.act_adr),
-                *self.length.get_unchecked(m.out_adr),
-                velocity,
-                force,
-                m.passive == Passive::None,
-            )
+    fn states(&mut self, first: usize, n: usize, x: &mut Lanes, bad: &mut [bool; LANES]) {
+        for (lane, bad) in bad.iter_mut().enumerate().take(n) {
+            let k = first + lane;
+            // SAFETY: `k` < the number of muscles (the groups tile them), and every
+            // address is at most the maximum `compute_with` checked.
+            let state = unsafe {
+                let m = self.muscles.get_unchecked(k);
+                let (velocity, force) = self.velocity_force.get(k, m.out_adr);
+                self.maps.get_unchecked(k).lane_state(
+                    *self.ctrl.get_unchecked(m.ctrl_adr),
+                    *self.act.get_unchecked(m.act_adr),
+                    *self.length.get_unchecked(m.out_adr),
+                    velocity,
+                    force,
+                    m.passive == Passive::None,
+                )
+            };
+            match state {
+                Some(s) => x.set(lane, &s),
+                None => *bad = true,
+            }
         }
     }
 }
 
 /// One group's states by field ([`LaneStates`] borrows them).
-struct Lanes<const N: usize> {
-    stim: [f64; N],
-    act: [f64; N],
-    lce: [f64; N],
-    lce_opt: [f64; N],
-    vce: [f64; N],
-    fce: [f64; N],
-    fiso: [f64; N],
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lanes {
+    pub stim: [f64; LANES],
+    pub act: [f64; LANES],
+    pub lce: [f64; LANES],
+    pub lce_opt: [f64; LANES],
+    pub vce: [f64; LANES],
+    pub fce: [f64; LANES],
+    pub fiso: [f64; LANES],
+}
+
+impl Lanes {
+    /// A resting muscle at its optimal length in every lane.
+    const RESTING: Lanes = Lanes {
+        stim: [0.0; LANES],
+        act: [0.0; LANES],
+        lce: [1.0; LANES],
+        lce_opt: [1.0; LANES],
+        vce: [0.0; LANES],
+        fce: [0.0; LANES],
+        fiso: [1.0; LANES],
+    };
+
+    /// Stores one muscle's state in `lane`.
+    #[inline(always)]
+    pub fn set(&mut self, lane: usize, s: &MuscleState) {
+        self.stim[lane] = s.stim;
+        self.act[lane] = s.act;
+        self.lce[lane] = s.lce;
+        self.lce_opt[lane] = s.lce_opt;
+        self.vce[lane] = s.vce;
+        self.fce[lane] = s.fce;
+        self.fiso[lane] = s.fiso;
+    }
 }
 
 /// The sums over the muscles (in muscle order), W.

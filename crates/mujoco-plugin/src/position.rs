@@ -18,7 +18,7 @@
 
 use std::ffi::c_int;
 
-use metab_energy::MuscleState;
+use crate::instance::{Lanes, LANES};
 use mujoco_rs::mujoco_c as mj;
 
 /// MuJoCo's `mjMINVAL`.
@@ -34,176 +34,92 @@ fn max_minval(x: f64) -> f64 {
     }
 }
 
-/// The per-muscle part of `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17
-/// (`engine_util_misc.c`) for one actuator, with everything that depends only on the
-/// parameters worked out once: each division by a parameter is a multiplication by its
-/// reciprocal, and FL's two halves each use one reciprocal (a − lmin = 1 − a and
-/// b − 1 = lmax − b up to rounding), so the values are within a few ulps of MuJoCo's,
-/// not the same bits (`gain_and_bias_are_mujocos` checks them against MuJoCo's own).
-/// The curves' segments are chosen without branches ([`select`]).
+/// One actuator's parameters of `mju_muscleGain` and `mju_muscleBias` of MuJoCo 3.17
+/// (`engine_util_misc.c`), with everything that depends only on them worked out once:
+/// each division by a parameter is a multiplication by its reciprocal, and FL's two
+/// halves each use one reciprocal (a − lmin = 1 − a and b − 1 = lmax − b up to
+/// rounding), so the values are within a few ulps of MuJoCo's, not the same bits
+/// (`gain_and_bias_are_mujocos` checks them against MuJoCo's own). For a `<muscle>`
+/// (whose compiler copies the gain parameters into the bias parameters) the bias's
+/// length parameters are the gain's.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct MuscleCurves {
+pub(crate) struct MuscleParams {
     lr0: f64,
     /// 1 / mjMAX(mjMINVAL, L0)
     inv_l0: f64,
     g_range0: f64,
     lmin: f64,
     lmax: f64,
-    /// (lmin + 1)/2 and (1 + lmax)/2
-    a: f64,
-    b: f64,
-    /// 1 / mjMAX(mjMINVAL, 1 − a) and 1 / mjMAX(mjMINVAL, b − 1)
+    /// 1 / mjMAX(mjMINVAL, 1 − a) and 1 / mjMAX(mjMINVAL, b − 1), a = (lmin + 1)/2,
+    /// b = (1 + lmax)/2
     inv_left: f64,
     inv_right: f64,
     /// 1 / mjMAX(mjMINVAL, L0·vmax)
     inv_l0_vmax: f64,
     /// −force (scaled by acc0 when negative)
     neg_force: f64,
+    fvmax: f64,
+    /// 1 / mjMAX(mjMINVAL, fvmax − 1)
+    inv_y: f64,
+    /// The bias's range[0] and 1 / mjMAX(mjMINVAL, its L0)
+    p_range0: f64,
+    p_inv_l0: f64,
+    /// The bias's b = (1 + lmax)/2 and 1 / mjMAX(mjMINVAL, b − 1)
+    p_b: f64,
+    p_inv_b_1: f64,
     /// −force·fpmax of the bias parameters
     p_neg_force_fpmax: f64,
 }
 
-/// The force-velocity curve's parameters (`fvmax`), shared by the muscles that have the
-/// same.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct VelocityShape {
-    fvmax: f64,
-    /// fvmax − 1 and 1 / mjMAX(mjMINVAL, fvmax − 1)
-    y: f64,
-    inv_y: f64,
-}
-
-/// The bias's own length parameters, for a muscle whose bias parameters are not its
-/// gain's (else the gain's are used: a `<muscle>`'s compiler copies them).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct BiasShape {
-    p_range0: f64,
-    /// 1 / mjMAX(mjMINVAL, L0 of the bias parameters)
-    p_inv_l0: f64,
-    /// (1 + lmax)/2 of the bias parameters and 1 / mjMAX(mjMINVAL, that − 1)
-    p_b: f64,
-    p_inv_b_1: f64,
-}
-
-/// One actuator's curves from its `lengthrange`, `acc0`, `gainprm` and `biasprm`; the
-/// flag says whether its bias parameters are its gain's.
-pub(crate) fn curves(
-    lengthrange: [f64; 2],
-    acc0: f64,
-    gain: &[f64; 9],
-    bias: &[f64; 9],
-) -> (MuscleCurves, VelocityShape, BiasShape, bool) {
-    let force = |prm: &[f64; 9]| {
-        if prm[2] < 0.0 {
-            prm[3] / max_minval(acc0)
-        } else {
-            prm[2]
-        }
-    };
-    let l0 = |prm: &[f64; 9]| (lengthrange[1] - lengthrange[0]) / max_minval(prm[1] - prm[0]);
-    let inv = |x: f64| 1.0 / max_minval(x);
-    let (lmin, lmax, vmax, fvmax) = (gain[4], gain[5], gain[6], gain[8]);
-    let a = 0.5 * (lmin + 1.0);
-    let b = 0.5 * (1.0 + lmax);
-    let y = fvmax - 1.0;
-    let p_b = 0.5 * (1.0 + bias[5]);
-    let curves = MuscleCurves {
-        lr0: lengthrange[0],
-        inv_l0: inv(l0(gain)),
-        g_range0: gain[0],
-        lmin,
-        lmax,
-        a,
-        b,
-        inv_left: inv(1.0 - a),
-        inv_right: inv(b - 1.0),
-        inv_l0_vmax: inv(l0(gain) * vmax),
-        neg_force: -force(gain),
-        p_neg_force_fpmax: -force(bias) * bias[7],
-    };
-    let velocity = VelocityShape {
-        fvmax,
-        y,
-        inv_y: inv(y),
-    };
-    let bias_shape = BiasShape {
-        p_range0: bias[0],
-        p_inv_l0: inv(l0(bias)),
-        p_b,
-        p_inv_b_1: inv(p_b - 1.0),
-    };
-    (curves, velocity, bias_shape, gain == bias)
-}
-
-impl MuscleCurves {
-    /// The gain's normalised fibre length L at an actuator length.
-    #[inline(always)]
-    fn length(&self, len: f64) -> f64 {
-        self.g_range0 + (len - self.lr0) * self.inv_l0
-    }
-
-    /// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]).
-    #[inline(always)]
-    fn force_length(&self, l: f64) -> f64 {
-        let left = l <= 1.0;
-        // a < l <= 1 or 1 < l <= b: the segments 1 − x²/2
-        let inner = select(left, l > self.a, l <= self.b);
-        let d = select(
-            left,
-            select(inner, 1.0 - l, l - self.lmin),
-            select(inner, l - 1.0, self.lmax - l),
-        );
-        let x = d * select(left, self.inv_left, self.inv_right);
-        let half = 0.5 * x * x;
-        let fl = select(inner, 1.0 - half, half);
-        if l < self.lmin || l > self.lmax {
-            0.0
-        } else {
-            fl
+impl MuscleParams {
+    /// One actuator's parameters from its `lengthrange`, `acc0`, `gainprm` and
+    /// `biasprm`.
+    pub(crate) fn new(lengthrange: [f64; 2], acc0: f64, gain: &[f64; 9], bias: &[f64; 9]) -> Self {
+        let force = |prm: &[f64; 9]| {
+            if prm[2] < 0.0 {
+                prm[3] / max_minval(acc0)
+            } else {
+                prm[2]
+            }
+        };
+        let l0 = |prm: &[f64; 9]| (lengthrange[1] - lengthrange[0]) / max_minval(prm[1] - prm[0]);
+        let inv = |x: f64| 1.0 / max_minval(x);
+        let (lmin, lmax, vmax, fvmax) = (gain[4], gain[5], gain[6], gain[8]);
+        let p_b = 0.5 * (1.0 + bias[5]);
+        MuscleParams {
+            lr0: lengthrange[0],
+            inv_l0: inv(l0(gain)),
+            g_range0: gain[0],
+            lmin,
+            lmax,
+            inv_left: inv(1.0 - 0.5 * (lmin + 1.0)),
+            inv_right: inv(0.5 * (1.0 + lmax) - 1.0),
+            inv_l0_vmax: inv(l0(gain) * vmax),
+            neg_force: -force(gain),
+            fvmax,
+            inv_y: inv(fvmax - 1.0),
+            p_range0: bias[0],
+            p_inv_l0: inv(l0(bias)),
+            p_b,
+            p_inv_b_1: inv(p_b - 1.0),
+            p_neg_force_fpmax: -force(bias) * bias[7],
         }
     }
 
     /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
     #[cfg(test)]
-    fn gain(&self, v: &VelocityShape, len: f64, vel: f64) -> f64 {
+    fn gain(&self, len: f64, vel: f64) -> f64 {
+        let l = self.g_range0 + (len - self.lr0) * self.inv_l0;
         self.neg_force
-            * self.force_length(self.length(len))
-            * v.force_velocity(vel * self.inv_l0_vmax)
+            * force_length(l, self.lmin, self.lmax, self.inv_left, self.inv_right)
+            * force_velocity(vel * self.inv_l0_vmax, self.fvmax, self.inv_y)
     }
 
-    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)` (`same`: the bias parameters
-    /// are the gain's).
+    /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`.
     #[cfg(test)]
-    fn bias(&self, p: &BiasShape, same: bool, len: f64) -> f64 {
-        if same {
-            muscle_bias(
-                self.length(len),
-                self.b,
-                self.inv_right,
-                self.p_neg_force_fpmax,
-            )
-        } else {
-            let l = p.p_range0 + (len - self.lr0) * p.p_inv_l0;
-            muscle_bias(l, p.p_b, p.p_inv_b_1, self.p_neg_force_fpmax)
-        }
-    }
-}
-
-impl VelocityShape {
-    /// The force-velocity factor FV at normalised velocity `v` = vel / (L0·vmax).
-    #[inline(always)]
-    fn force_velocity(&self, v: f64) -> f64 {
-        let shortening = v <= 0.0;
-        let t = select(shortening, v + 1.0, self.y - v);
-        let q = t * t;
-        let fv = select(shortening, q, self.fvmax - q * self.inv_y);
-        if v <= -1.0 {
-            0.0
-        } else if v > self.y {
-            self.fvmax
-        } else {
-            fv
-        }
+    fn bias(&self, len: f64) -> f64 {
+        let l = self.p_range0 + (len - self.lr0) * self.p_inv_l0;
+        muscle_bias(l, self.p_b, self.p_inv_b_1, self.p_neg_force_fpmax)
     }
 }
 
@@ -212,6 +128,38 @@ impl VelocityShape {
 #[inline(always)]
 fn select<T>(c: bool, a: T, b: T) -> T {
     std::hint::select_unpredictable(c, a, b)
+}
+
+/// `mju_muscleGainLength`: FL at normalised length `l` (0 outside [lmin, lmax]), with
+/// 1/(1 − a) and 1/(b − 1).
+#[inline(always)]
+fn force_length(l: f64, lmin: f64, lmax: f64, inv_left: f64, inv_right: f64) -> f64 {
+    let a = 0.5 * (lmin + 1.0);
+    let b = 0.5 * (1.0 + lmax);
+    let left = l <= 1.0;
+    // a < l <= 1 or 1 < l <= b: the segments 1 − x²/2
+    let inner = select(left, l > a, l <= b);
+    let d = select(
+        left,
+        select(inner, 1.0 - l, l - lmin),
+        select(inner, l - 1.0, lmax - l),
+    );
+    let x = d * select(left, inv_left, inv_right);
+    let half = 0.5 * x * x;
+    let fl = select(inner, 1.0 - half, half);
+    select(l < lmin || l > lmax, 0.0, fl)
+}
+
+/// The force-velocity factor FV at normalised velocity `v` = vel / (L0·vmax), with
+/// 1/(fvmax − 1).
+#[inline(always)]
+fn force_velocity(v: f64, fvmax: f64, inv_y: f64) -> f64 {
+    let y = fvmax - 1.0;
+    let shortening = v <= 0.0;
+    let t = select(shortening, v + 1.0, y - v);
+    let q = t * t;
+    let fv = select(shortening, q, fvmax - q * inv_y);
+    select(v <= -1.0, 0.0, select(v > y, fvmax, fv))
 }
 
 /// `mju_muscleBias` at the bias's normalised length `l`, with its `b`, 1/(b − 1) and
@@ -225,48 +173,89 @@ fn muscle_bias(l: f64, b: f64, inv_b_1: f64, neg_force_fpmax: f64) -> f64 {
         neg_force_fpmax * 0.5 * x * x,
         neg_force_fpmax * (0.5 + x),
     );
-    if l <= 1.0 {
-        0.0
-    } else {
-        p
-    }
+    select(l <= 1.0, 0.0, p)
 }
 
-/// One measured muscle as `mj_fwdActuation` computes its force: what every step reads,
-/// in two cache lines (what few muscles need is in [`FastModel::extras`]).
-#[derive(Debug, Clone)]
-#[repr(C, align(64))]
-struct ForceModel {
-    curves: MuscleCurves,
-    /// L0 = LCEOPT, actuator length units (the mapping's).
-    lce_opt: f64,
-    ctrl_adr: u32,
-    out_adr: u32,
-    act_adr: u32,
-    /// Index of its force-velocity shape in [`FastModel::velocity_shapes`].
-    velocity_shape: u16,
-    /// Its group if `disableactuator` can disable it (0–30), else [`NO_GROUP`].
-    group: u8,
-    /// [`MUSCLE_BIAS`], [`SAME_BIAS`], [`LIMITED`].
-    flags: u8,
-}
-
-/// [`ForceModel::group`] of an actuator whose group `disableactuator` cannot disable.
-const NO_GROUP: u8 = u8::MAX;
-/// It has a muscle bias (else none).
-const MUSCLE_BIAS: u8 = 1;
-/// Its bias parameters are its gain's (else its [`BiasShape`] is in [`Extra`]).
-const SAME_BIAS: u8 = 2;
-/// Its force is clipped to `forcerange` ([`Extra`]).
-const LIMITED: u8 = 4;
-
-/// What a muscle without [`SAME_BIAS`] or with [`LIMITED`] needs besides its
-/// [`ForceModel`].
+/// [`LANES`] muscles' parameters by field, as [`FastModel::states`] reads them every
+/// step (the arithmetic after the moment-row dot products then runs over the lanes in
+/// vectors). A muscle without a muscle bias has `p_neg_force_fpmax` 0; one without
+/// force limits (−∞, ∞); one whose group `disableactuator` cannot disable `group_bit` 0.
+/// Padding lanes repeat the group's first muscle.
 #[derive(Debug, Clone, Copy)]
-struct Extra {
-    bias: BiasShape,
+#[repr(C, align(64))]
+struct ForceGroup {
+    lr0: [f64; LANES],
+    inv_l0: [f64; LANES],
+    g_range0: [f64; LANES],
+    lmin: [f64; LANES],
+    lmax: [f64; LANES],
+    inv_left: [f64; LANES],
+    inv_right: [f64; LANES],
+    inv_l0_vmax: [f64; LANES],
+    neg_force: [f64; LANES],
+    fvmax: [f64; LANES],
+    inv_y: [f64; LANES],
+    p_range0: [f64; LANES],
+    p_inv_l0: [f64; LANES],
+    p_b: [f64; LANES],
+    p_inv_b_1: [f64; LANES],
+    p_neg_force_fpmax: [f64; LANES],
+    /// L0 = LCEOPT, actuator length units (the mapping's).
+    lce_opt: [f64; LANES],
+    /// `forcerange`, or (−∞, ∞) when not limited (the same clip: nothing is below −∞ or
+    /// above ∞, NaN included).
+    force_lo: [f64; LANES],
+    force_hi: [f64; LANES],
+    out_adr: [u32; LANES],
+    act_adr: [u32; LANES],
+    ctrl_adr: [u32; LANES],
+    /// `1 << group` for groups 0–30 (those `disableactuator` can disable), else 0.
+    group_bit: [c_int; LANES],
+}
+
+/// One muscle as [`read`] finds it.
+struct ReadMuscle {
+    params: MuscleParams,
+    lce_opt: f64,
     force_lo: f64,
     force_hi: f64,
+    out_adr: u32,
+    act_adr: u32,
+    ctrl_adr: u32,
+    group_bit: c_int,
+}
+
+impl ForceGroup {
+    /// The group of `muscles` (1 to [`LANES`]).
+    fn new(muscles: &[ReadMuscle]) -> Self {
+        let m = |lane: usize| &muscles[lane.min(muscles.len() - 1)];
+        let f = |get: fn(&ReadMuscle) -> f64| std::array::from_fn(|lane| get(m(lane)));
+        ForceGroup {
+            lr0: f(|m| m.params.lr0),
+            inv_l0: f(|m| m.params.inv_l0),
+            g_range0: f(|m| m.params.g_range0),
+            lmin: f(|m| m.params.lmin),
+            lmax: f(|m| m.params.lmax),
+            inv_left: f(|m| m.params.inv_left),
+            inv_right: f(|m| m.params.inv_right),
+            inv_l0_vmax: f(|m| m.params.inv_l0_vmax),
+            neg_force: f(|m| m.params.neg_force),
+            fvmax: f(|m| m.params.fvmax),
+            inv_y: f(|m| m.params.inv_y),
+            p_range0: f(|m| m.params.p_range0),
+            p_inv_l0: f(|m| m.params.p_inv_l0),
+            p_b: f(|m| m.params.p_b),
+            p_inv_b_1: f(|m| m.params.p_inv_b_1),
+            p_neg_force_fpmax: f(|m| m.params.p_neg_force_fpmax),
+            lce_opt: f(|m| m.lce_opt),
+            force_lo: f(|m| m.force_lo),
+            force_hi: f(|m| m.force_hi),
+            out_adr: std::array::from_fn(|lane| m(lane).out_adr),
+            act_adr: std::array::from_fn(|lane| m(lane).act_adr),
+            ctrl_adr: std::array::from_fn(|lane| m(lane).ctrl_adr),
+            group_bit: std::array::from_fn(|lane| m(lane).group_bit),
+        }
+    }
 }
 
 /// Why a model cannot use the position-stage variant.
@@ -279,15 +268,11 @@ pub(crate) struct Refused {
 }
 
 /// The measured muscles of a model as `mj_fwdVelocity` and `mj_fwdActuation` compute
-/// their actuator velocity and force.
+/// their actuator velocity and force, by groups of [`LANES`] in the order of the ids it
+/// was made from.
 #[derive(Debug, Clone)]
 pub(crate) struct FastModel {
-    /// In the order of the ids it was made from.
-    forces: Vec<ForceModel>,
-    /// The same order: read only for muscles whose flags ask.
-    extras: Vec<Extra>,
-    /// The distinct force-velocity shapes.
-    velocity_shapes: Vec<VelocityShape>,
+    groups: Vec<ForceGroup>,
 }
 
 fn to_u32(i: c_int) -> u32 {
@@ -305,113 +290,83 @@ impl FastModel {
         ids: &[usize],
         names: &[String],
     ) -> Result<FastModel, Refused> {
-        let mut fast = FastModel {
-            forces: Vec::with_capacity(ids.len()),
-            extras: Vec::with_capacity(ids.len()),
-            velocity_shapes: Vec::new(),
-        };
-        for &i in ids {
+        let muscles = ids
+            .iter()
             // SAFETY: as the caller promises.
-            let (mut force, extra, shape) = unsafe { read(m, i, &names[i])? };
-            let k = match fast.velocity_shapes.iter().position(|s| *s == shape) {
-                Some(k) => k,
-                None => {
-                    fast.velocity_shapes.push(shape);
-                    fast.velocity_shapes.len() - 1
-                }
-            };
-            force.velocity_shape = u16::try_from(k).map_err(|_| Refused {
-                actuator: names[i].clone(),
-                problem: "has more than 65536 distinct fvmax values before it",
-            })?;
-            fast.forces.push(force);
-            fast.extras.push(extra);
-        }
-        Ok(fast)
+            .map(|&i| unsafe { read(m, i, &names[i]) })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(FastModel {
+            groups: muscles.chunks(LANES).map(ForceGroup::new).collect(),
+        })
     }
 
-    /// The energy model's state of the `k`-th muscle (`None` when an input is not
-    /// finite), with its actuator velocity and force worked out as `mj_fwdVelocity` and
-    /// `mj_fwdActuation` will compute them (actuation itself enabled: with it disabled
-    /// MuJoCo 3.17 leaves both at 0, which the caller gives without calling this). The
-    /// state is [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values
-    /// (within rounding), with the normalised length and FL shared by the force and the
-    /// state, and FCE = bias − force (the active force, unless `forcerange` clips it).
+    /// The energy model's states of the `n` muscles from the `first`-th (a multiple of
+    /// [`LANES`]) into `x` and `bad` ([`crate::instance::MuscleStates::states`]), with their actuator
+    /// velocity and force worked out as `mj_fwdVelocity` and `mj_fwdActuation` will
+    /// compute them (actuation itself enabled: with it disabled MuJoCo 3.17 leaves both
+    /// at 0, which the caller gives without calling this). Each state is
+    /// [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values (within
+    /// rounding), with the normalised length and FL shared by the force and the state,
+    /// and FCE = bias − force (the active force, unless `forcerange` clips it).
     ///
     /// # Safety
-    /// `k` < the number of muscles; `d` must be read from MuJoCo's data of the model
-    /// this was read from, past `mj_fwdPosition` (actuator lengths and moments set).
+    /// `first + n` ≤ the number of muscles, `n` ≤ [`LANES`]; `d` must be read from
+    /// MuJoCo's data of the model this was read from, past `mj_fwdPosition` (actuator
+    /// lengths and moments set).
     #[inline(always)]
-    pub(crate) unsafe fn state(&self, k: usize, d: &StepData) -> Option<MuscleState> {
-        // SAFETY: as the caller promises: `k` < forces.len() = extras.len(), and
-        // `velocity_shape` is an index of `velocity_shapes` (set by `new`).
-        let (f, v) = unsafe {
-            let f = self.forces.get_unchecked(k);
-            (
-                f,
-                self.velocity_shapes
-                    .get_unchecked(usize::from(f.velocity_shape)),
-            )
-        };
-        // SAFETY: as the caller promises: row `out_adr` of the sparse moment matrix has
-        // `moment_rownnz` entries from `moment_rowadr`, with column indices < nv;
-        // `out_adr < nout`, `act_adr < na` and `ctrl_adr < nu` (read from the model).
-        let (velocity, len, act, ctrl) = unsafe {
-            let o = f.out_adr as usize;
-            let nnz = (*d.rownnz.add(o)).max(0) as usize;
-            let adr = *d.rowadr.add(o) as usize;
-            (
-                dot_sparse(d.moment.add(adr), d.colind.add(adr), d.qvel, nnz),
-                *d.length.add(o),
-                *d.act.add(f.act_adr as usize),
-                *d.ctrl.add(f.ctrl_adr as usize),
-            )
-        };
-        if !(ctrl + act + len + velocity).is_finite() {
-            return None;
-        }
-        let c = &f.curves;
-        let l = c.length(len);
-        let fl = c.force_length(l);
-        // SAFETY: `k` < extras.len(), as above.
-        let extra = || unsafe { self.extras.get_unchecked(k) };
-        let bias = if f.flags & MUSCLE_BIAS == 0 {
-            0.0
-        } else if f.flags & SAME_BIAS != 0 {
-            muscle_bias(l, c.b, c.inv_right, c.p_neg_force_fpmax)
-        } else {
-            let p = &extra().bias;
-            let l = p.p_range0 + (len - c.lr0) * p.p_inv_l0;
-            muscle_bias(l, p.p_b, p.p_inv_b_1, c.p_neg_force_fpmax)
-        };
-        // A disabled group: the force is 0 (mj_actuatorDisabled).
-        let force = if f.group != NO_GROUP && (d.disableactuator >> f.group) & 1 != 0 {
-            0.0
-        } else {
-            let force = c.neg_force * fl * v.force_velocity(velocity * c.inv_l0_vmax) * act + bias;
-            if f.flags & LIMITED == 0 {
-                force
-            } else {
-                // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
-                let e = extra();
-                if force < e.force_lo {
-                    e.force_lo
-                } else if force > e.force_hi {
-                    e.force_hi
-                } else {
-                    force
-                }
+    pub(crate) unsafe fn states(
+        &self,
+        first: usize,
+        n: usize,
+        d: &StepData,
+        x: &mut Lanes,
+        bad: &mut [bool; LANES],
+    ) {
+        // SAFETY: as the caller promises: the groups cover the muscles.
+        let g = unsafe { self.groups.get_unchecked(first / LANES) };
+        // The moment rows' dot products and the inputs, muscle by muscle (padding lanes
+        // keep finite inputs: 0).
+        let (mut velocity, mut len, mut act, mut ctrl) =
+            ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for lane in 0..n.min(LANES) {
+            // SAFETY: row `out_adr` of the sparse moment matrix has `moment_rownnz`
+            // entries from `moment_rowadr`, with column indices < nv; `out_adr < nout`,
+            // `act_adr < na` and `ctrl_adr < nu` (read from the model, as `d` is).
+            unsafe {
+                let o = g.out_adr[lane] as usize;
+                let nnz = (*d.rownnz.add(o)).max(0) as usize;
+                let adr = *d.rowadr.add(o) as usize;
+                velocity[lane] = dot_sparse(d.moment.add(adr), d.colind.add(adr), d.qvel, nnz);
+                len[lane] = *d.length.add(o);
+                act[lane] = *d.act.add(g.act_adr[lane] as usize);
+                ctrl[lane] = *d.ctrl.add(g.ctrl_adr[lane] as usize);
             }
-        };
-        Some(MuscleState {
-            stim: ctrl.clamp(0.0, 1.0),
-            act: act.clamp(0.0, 1.0),
-            lce: l * f.lce_opt,
-            lce_opt: f.lce_opt,
-            vce: velocity,
-            fce: (bias - force).max(0.0),
-            fiso: fl.clamp(0.0, 1.0),
-        })
+            bad[lane] = !(ctrl[lane] + act[lane] + len[lane] + velocity[lane]).is_finite();
+        }
+        // The rest lane by lane, without branches.
+        for i in 0..LANES {
+            let l = g.g_range0[i] + (len[i] - g.lr0[i]) * g.inv_l0[i];
+            let fl = force_length(l, g.lmin[i], g.lmax[i], g.inv_left[i], g.inv_right[i]);
+            let l_bias = g.p_range0[i] + (len[i] - g.lr0[i]) * g.p_inv_l0[i];
+            let bias = muscle_bias(l_bias, g.p_b[i], g.p_inv_b_1[i], g.p_neg_force_fpmax[i]);
+            let fv = force_velocity(velocity[i] * g.inv_l0_vmax[i], g.fvmax[i], g.inv_y[i]);
+            let force = g.neg_force[i] * fl * fv * act[i] + bias;
+            // mju_clip (no panic on an empty or NaN range, unlike f64::clamp)
+            let force = select(
+                force < g.force_lo[i],
+                g.force_lo[i],
+                select(force > g.force_hi[i], g.force_hi[i], force),
+            );
+            // A disabled group: the force is 0 (mj_actuatorDisabled).
+            let force = select(d.disableactuator & g.group_bit[i] != 0, 0.0, force);
+            x.stim[i] = ctrl[i].clamp(0.0, 1.0);
+            x.act[i] = act[i].clamp(0.0, 1.0);
+            x.lce[i] = l * g.lce_opt[i];
+            x.lce_opt[i] = g.lce_opt[i];
+            x.vce[i] = velocity[i];
+            x.fce[i] = (bias - force).max(0.0);
+            x.fiso[i] = fl.clamp(0.0, 1.0);
+        }
     }
 }
 
@@ -466,16 +421,11 @@ unsafe fn dot_sparse(
     }
 }
 
-/// Reads actuator `i` (a measured muscle named `name`) of `m`, and its force-velocity
-/// shape (its index is left 0).
+/// Reads actuator `i` (a measured muscle named `name`) of `m`.
 ///
 /// # Safety
 /// `m` must be a valid compiled `mjModel` and `i < nactuator`.
-unsafe fn read(
-    m: *const mj::mjModel,
-    i: usize,
-    name: &str,
-) -> Result<(ForceModel, Extra, VelocityShape), Refused> {
+unsafe fn read(m: *const mj::mjModel, i: usize, name: &str) -> Result<ReadMuscle, Refused> {
     // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
     // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
     // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
@@ -512,38 +462,39 @@ unsafe fn read(
         let limited = *model.actuator_forcelimited.add(i);
         let group = *model.actuator_group.add(i);
         let gain = prm(model.actuator_gainprm);
-        let (curves, velocity, bias_shape, same_bias) = curves(
+        let muscle_bias = *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int;
+        let mut params = MuscleParams::new(
             [lr[0], lr[1]],
             *model.actuator_acc0.add(out_adr as usize),
             &gain,
             &prm(model.actuator_biasprm),
         );
-        let muscle_bias = *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int;
-        let force = ForceModel {
-            curves,
+        if !muscle_bias {
+            params.p_neg_force_fpmax = 0.0;
+        }
+        let (force_lo, force_hi) = if limited {
+            (fr[0], fr[1])
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+        Ok(ReadMuscle {
+            params,
             lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
-            ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
+            force_lo,
+            force_hi,
             out_adr,
             act_adr: to_u32(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1),
-            velocity_shape: 0,
-            group: u8::try_from(group)
-                .ok()
-                .filter(|g| *g <= 30)
-                .unwrap_or(NO_GROUP),
-            flags: u8::from(muscle_bias) * MUSCLE_BIAS
-                + u8::from(same_bias) * SAME_BIAS
-                + u8::from(limited) * LIMITED,
-        };
-        let extra = Extra {
-            bias: bias_shape,
-            force_lo: fr[0],
-            force_hi: fr[1],
-        };
-        Ok((force, extra, velocity))
+            ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
+            group_bit: if (0..=30).contains(&group) {
+                1 << group
+            } else {
+                0
+            },
+        })
     }
 }
 
-/// The `mjData` arrays [`FastModel::state`] reads, and the model's
+/// The `mjData` arrays [`FastModel::states`] reads, and the model's
 /// `opt.disableactuator`, read once per step.
 pub(crate) struct StepData {
     rownnz: *const c_int,
@@ -624,7 +575,7 @@ mod tests {
                 2.0,
             ),
         ] {
-            let (c, v, p, same) = curves(lr, acc0, &gain, &bias);
+            let c = MuscleParams::new(lr, acc0, &gain, &bias);
             for _ in 0..20_000 {
                 let len = lr[0] + (lr[1] - lr[0]) * (4.0 * uniform() - 1.5);
                 let vel = (lr[1] - lr[0]) * 20.0 * (uniform() - 0.5);
@@ -637,8 +588,8 @@ mod tests {
                 };
                 // Reciprocals for divisions: a few ulps of the force scale apart.
                 let scale = c.neg_force.abs().max(c.p_neg_force_fpmax.abs()) * 4.0;
-                let gain = c.gain(&v, len, vel);
-                let bias = c.bias(&p, same, len);
+                let gain = c.gain(len, vel);
+                let bias = c.bias(len);
                 assert!(
                     (gain - g).abs() <= 1e-14 * scale,
                     "gain {len} {vel}: {gain} {g}"
