@@ -5,7 +5,14 @@
 //! models). So this variant works out each muscle's actuator velocity (moment · qvel)
 //! and force (MuJoCo's own `mju_muscleGain`·act + `mju_muscleBias`, clamped to
 //! `forcerange`; 0 when the actuator's group is disabled; both 0 when actuation is
-//! disabled, as MuJoCo 3.17 leaves them) as `mj_fwdVelocity` and `mj_fwdActuation` will.
+//! disabled, as MuJoCo 3.17 leaves them) as `mj_fwdVelocity` and `mj_fwdActuation` will,
+//! within rounding (reciprocals for divisions, the dot product's partial sums in vector
+//! lanes: a few ulps, and 4e-16 relative in the sensor's outputs on the test models).
+//!
+//! Per step it reads, per group of eight muscles, one record of their parameters by
+//! field: the dot products and loads muscle by muscle, then the curves, force and
+//! energy-model state over the lanes in vectors without branches (a muscle's curve
+//! segment is data, which branch prediction guesses badly over many muscles).
 //!
 //! Refused at load, because the force could not be reproduced: a measured muscle with
 //! `actearly` (its force uses the next activation, from `act_dot`), or on a tendon with
@@ -596,6 +603,31 @@ mod tests {
                 );
                 assert!((bias - b).abs() <= 1e-14 * scale, "bias {len}: {bias} {b}");
             }
+        }
+    }
+
+    /// The dot product is mju_dotSparse's: four partial sums (s0 + s2) + (s1 + s3), then
+    /// the rest in order, for every length up to 13 (the AVX lanes and the scalar code
+    /// give the same bits).
+    #[test]
+    fn dot_sparse_is_mujocos_order() {
+        let qvel: Vec<f64> = (0..9).map(|i| 0.1 + (i as f64).sin() * 3.7).collect();
+        for nnz in 0..14 {
+            let moment: Vec<f64> = (0..nnz).map(|j| (j as f64 * 1.3).cos() / 7.0).collect();
+            let colind: Vec<c_int> = (0..nnz).map(|j| ((j * 5 + 2) % 9) as c_int).collect();
+            let p = |j: usize| moment[j] * qvel[colind[j] as usize];
+            let mut s = [0.0; 4];
+            let full = nnz / 4 * 4;
+            for j in 0..full {
+                s[j % 4] += p(j);
+            }
+            let mut want = (s[0] + s[2]) + (s[1] + s[3]);
+            for j in full..nnz {
+                want += p(j);
+            }
+            // SAFETY: `nnz` values each, indices < 9 = qvel.len().
+            let got = unsafe { dot_sparse(moment.as_ptr(), colind.as_ptr(), qvel.as_ptr(), nnz) };
+            assert_eq!(got.to_bits(), want.to_bits(), "nnz {nnz}");
         }
     }
 }
