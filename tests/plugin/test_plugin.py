@@ -309,6 +309,25 @@ def fast_variant_equals_the_acceleration_stage_one():
 
 
 @check
+def fast_variant_gives_nan_where_the_acceleration_stage_one_does():
+    # A NaN control of one muscle: its power and the whole-body power are NaN in both
+    # variants, every other muscle's power is finite and the same.
+    m = mujoco.MjModel.from_xml_string(both_variants_xml(arm_plain(), cfg(terms="true")))
+    d = mujoco.MjData(m)
+    compare_variants(m, d, 50)
+    bad = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "elbow_flexor")
+    d.ctrl[m.actuator_ctrladr[bad]] = np.nan
+    mujoco.mj_forward(m, d)
+    dim = m.sensor_dim[0]
+    a, b = d.sensordata[:dim], d.sensordata[dim : 2 * dim]
+    for out in (a, b):
+        assert np.isnan(out[0]) and np.isnan(out[1 + bad]), out
+    others = [1 + i for i in range(m.nu) if i != bad]
+    assert np.isfinite(a[others]).all() and np.isfinite(b[others]).all(), (a, b)
+    assert np.allclose(a[others], b[others], rtol=1e-12, atol=0), (a, b)
+
+
+@check
 def fast_variant_with_force_limits_disabled_groups_and_no_bias():
     # forcerange clamps (some muscles hit it), a muscle in a disabled group (force 0),
     # actuation disabled for a while, and a <general> muscle without bias.
