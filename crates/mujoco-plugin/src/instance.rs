@@ -4,6 +4,7 @@
 use metab_energy::{EnergyLanes, LaneRates, LaneStates, MuscleState};
 use metab_mujoco_map::{
     ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MapError, MappedMuscle,
+    MuscleSample,
 };
 
 /// Muscles whose energy rates are evaluated together ([`EnergyLanes`]).
@@ -419,19 +420,12 @@ impl Instance {
         let mut bad = [false; LANES];
         states.states(first, group.len(), &mut x, &mut bad);
         for (lane, _) in bad.iter().enumerate().filter(|(_, b)| **b) {
-            // Its power is NaN; its terms are those of this resting state.
-            x.set(
-                lane,
-                &MuscleState {
-                    stim: 0.0,
-                    act: 0.0,
-                    lce: 1.0,
-                    lce_opt: 1.0,
-                    vce: 0.0,
-                    fce: 0.0,
-                    fiso: 0.0,
-                },
-            );
+            // Its power is NaN; its terms are those of this resting state (no force).
+            let resting = MuscleState {
+                fiso: 0.0,
+                ..MuscleSample::default().state
+            };
+            x.set(lane, &resting);
         }
         let lane_states = LaneStates {
             stim: &x.stim,
