@@ -378,8 +378,20 @@ impl Instance {
         out[1..=n].fill(0.0);
         let mut sums = Sums::default();
         let mut rates = LaneRates::default();
+        // One buffer for every group: a lane a group leaves unset (padding) keeps a
+        // finite earlier state.
+        let mut x = Lanes::RESTING;
         for (g, lanes) in self.lanes.iter().enumerate() {
-            self.group(lanes, g * LANES, &mut states, out, &mut sums, &mut rates);
+            let first = g * LANES;
+            self.group(
+                lanes,
+                first,
+                &mut states,
+                &mut x,
+                out,
+                &mut sums,
+                &mut rates,
+            );
         }
         let Sums {
             total,
@@ -404,11 +416,13 @@ impl Instance {
     /// `lanes` padding): their states into `lanes`, their powers into `out` and `sums`. The
     /// output addresses were checked by the caller.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn group(
         &self,
         lanes: &EnergyLanes<LANES>,
         first: usize,
         states: &mut impl MuscleStates,
+        x: &mut Lanes,
         out: &mut [f64],
         sums: &mut Sums,
         rates: &mut LaneRates<LANES>,
@@ -416,9 +430,8 @@ impl Instance {
         let end = (first + LANES).min(self.outputs.len());
         // SAFETY: `first < end <= outputs.len()` (the groups cover the muscles).
         let group = unsafe { self.outputs.get_unchecked(first..end) };
-        let mut x = Lanes::RESTING;
         let mut bad = [false; LANES];
-        states.states(first, group.len(), &mut x, &mut bad);
+        states.states(first, group.len(), x, &mut bad);
         for (lane, _) in bad.iter().enumerate().filter(|(_, b)| **b) {
             // Its power is NaN; its terms are those of this resting state (no force).
             let resting = MuscleState {
@@ -479,7 +492,8 @@ pub(crate) trait MuscleStates {
     /// The energy model's states of the `n` (≤ [`LANES`]) measured muscles from the
     /// `first`-th (in [`Instance::measured_ids`] order) into lanes `0..n` of `x`, with
     /// `bad[lane]` set where an input is not finite (that lane's state is then replaced
-    /// by a resting one). Lanes from `n` on are padding: anything finite.
+    /// by a resting one). Lanes from `n` on are padding: they may be left as they are
+    /// (finite) or set to anything finite.
     fn states(&mut self, first: usize, n: usize, x: &mut Lanes, bad: &mut [bool; LANES]);
 }
 
