@@ -21,8 +21,9 @@ steps on the *same* mjModel and mjData, which separately compiled copies cannot 
 trajectories' solver iterations by more). The model's own sensors (myolegs has 4) are disabled with it; their cost, the
 same difference on the model without the plugin, is subtracted. Prints, per model and
 variant, the mj_step time (median over rounds, sensors enabled, without the plugin),
-the plugin's cost (the median over rounds of the per-round difference, with the
-interquartile range of that difference), per step, per muscle per step and as % of
+the plugin's cost (the per-round difference: the mean of its medians over the rounds
+that ran with sensors first and over those that ran them second, which cancels the
+second run's warm caches; both in brackets), per step, per muscle per step and as % of
 mj_step. Targets: <= 30 ns/muscle/step and <= 5 %. STEPS (default 5) and ROUNDS
 (default 4000) set the sizes.
 """
@@ -123,7 +124,16 @@ def bench(name):
     for m, _ in runs.values():
         m.opt.disableflags &= ~SENSOR_OFF
     diff = {k: np.array(on[k]) - np.array(off[k]) for k in runs}
-    own = float(np.median(diff["plain"])) if m0.nsensor else 0.0
+    # Rounds alternate which of the two runs goes first, and the second one is faster
+    # (the first warms the caches): the differences of the two orders form two
+    # clusters, whose pooled median is unstable. The cost is the mean of the two
+    # orders' medians, in which the order effect cancels.
+    on_first = np.arange(ROUNDS) % 2 == 0
+
+    def cost(k):
+        return 0.5 * float(np.median(diff[k][on_first]) + np.median(diff[k][~on_first]))
+
+    own = cost("plain") if m0.nsensor else 0.0
     plain = float(np.median(on["plain"]))
     print(f"{name}: nu {m0.nu}, {nmus} muscles, nv {m0.nv}, nbody {m0.nbody}, "
           f"{m0.nsensor} sensors of its own ({own:.0f} ns/step); {STEPS} steps x "
@@ -132,9 +142,10 @@ def bench(name):
     for label in ("metab.energy", "metab.energy.fast"):
         m, d = runs[label]
         assert np.isfinite(d.sensordata).all()
-        extra = float(np.median(diff[label])) - own
-        q1, q3 = (float(x) - own for x in np.percentile(diff[label], [25, 75]))
-        print(f"  + {label:<18} +{extra:6.0f} ns/step [{q1:.0f}, {q3:.0f}] = "
+        extra = cost(label) - own
+        first, second = (float(np.median(diff[label][o])) - own for o in (on_first, ~on_first))
+        print(f"  + {label:<18} +{extra:6.0f} ns/step [{first:.0f} on first, {second:.0f} "
+              "off first] = "
               f"{extra / nmus:5.1f} ns/muscle/step = {100 * extra / plain:5.2f} % of mj_step")
 
 
