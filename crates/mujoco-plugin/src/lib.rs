@@ -33,13 +33,13 @@
 //! shortening/lengthening heat and CE work (W, all muscles), then with `energy` the
 //! integrated whole-body energy (J; plugin state, zero after `mj_resetData`).
 //!
-//! `metab.energy` is computed at the acceleration stage, from `actuator_force`; the same
-//! library registers `metab.energy.fast`, the same sensor (same attributes and values)
-//! computed at the position stage without the `mj_rnePostConstraint` MuJoCo runs for
-//! acceleration-stage sensors, with the velocity and force worked out as MuJoCo will
-//! (`position`; it refuses `actearly` muscles and tendons with actuator force limits, and
-//! sees a control set after `mj_step1` a step late and none of `mjd_transitionFD`'s
-//! ctrl, act and qvel perturbations).
+//! `metab.energy` is computed at the acceleration stage, from `actuator_force`. The same
+//! library registers `metab.energy.fast`: the same sensor (same attributes, the same
+//! values within rounding) computed at the position stage, without the
+//! `mj_rnePostConstraint` MuJoCo runs for acceleration-stage sensors, with the velocity
+//! and force worked out as MuJoCo will (`position`). It refuses `actearly` muscles and
+//! tendons with actuator force limits, sees a control set after `mj_step1` a step late,
+//! and sees none of `mjd_transitionFD`'s ctrl, act and qvel perturbations.
 //!
 //! Measured: actuators with muscle dynamics and muscle gain and a muscle bias or none;
 //! others are left out with one warning at model load. A bad configuration makes the
