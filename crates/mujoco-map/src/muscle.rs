@@ -339,12 +339,8 @@ impl MappedMuscle {
         force: f64,
         out: &mut MuscleSample,
     ) -> Result<(), BadInput> {
-        let l = self.range0 + (length - self.lr0) * self.inv_l0;
-        let passive = if self.bias_differs {
-            self.passive_force(length)
-        } else {
-            -self.f0 * self.curve.passive(l)
-        };
+        let l = self.fibre_length(length);
+        let passive = self.own_passive(length, l);
         self.finish(ctrl, act, length, velocity, force, l, passive, out)
     }
 
@@ -365,7 +361,7 @@ impl MappedMuscle {
         passive: f64,
         out: &mut MuscleSample,
     ) -> Result<(), BadInput> {
-        let l = self.range0 + (length - self.lr0) * self.inv_l0;
+        let l = self.fibre_length(length);
         self.finish(ctrl, act, length, velocity, force, l, passive, out)
     }
 
@@ -387,12 +383,8 @@ impl MappedMuscle {
         force: f64,
         passive: Option<f64>,
     ) -> Result<(MuscleState, bool), BadInput> {
-        let l = self.range0 + (length - self.lr0) * self.inv_l0;
-        let passive = match passive {
-            Some(p) => p,
-            None if self.bias_differs => self.passive_force(length),
-            None => -self.f0 * self.curve.passive(l),
-        };
+        let l = self.fibre_length(length);
+        let passive = passive.unwrap_or_else(|| self.own_passive(length, l));
         self.state_at(ctrl, act, length, velocity, force, l, passive)
     }
 
@@ -414,17 +406,45 @@ impl MappedMuscle {
         if !(ctrl + act + length + velocity + force).is_finite() {
             return None;
         }
-        let l = self.range0 + (length - self.lr0) * self.inv_l0;
+        let l = self.fibre_length(length);
         let passive = if passive_zero {
             0.0
-        } else if self.bias_differs {
-            self.passive_force(length)
         } else {
-            -self.f0 * self.curve.passive(l)
+            self.own_passive(length, l)
         };
         let fl = self.curve.force_length(l);
-        let fce = passive - force;
-        Some(MuscleState {
+        Some(self.muscle_state(ctrl, act, velocity, l, fl, passive - force))
+    }
+
+    /// Normalised fibre length L at an actuator length, as every sample computes it.
+    #[inline(always)]
+    fn fibre_length(&self, actuator_length: f64) -> f64 {
+        self.range0 + (actuator_length - self.lr0) * self.inv_l0
+    }
+
+    /// MuJoCo's passive force at an actuator length whose normalised length is `l`:
+    /// from the bias parameters where they differ from the gain's, else from the curve.
+    #[inline(always)]
+    fn own_passive(&self, actuator_length: f64, l: f64) -> f64 {
+        if self.bias_differs {
+            self.passive_force(actuator_length)
+        } else {
+            -self.f0 * self.curve.passive(l)
+        }
+    }
+
+    /// The energy model's state from the inputs, L, FL and the unclamped FCE.
+    #[inline(always)]
+    fn muscle_state(
+        &self,
+        ctrl: f64,
+        act: f64,
+        velocity: f64,
+        l: f64,
+        fl: f64,
+        fce: f64,
+    ) -> MuscleState {
+        MuscleState {
             stim: ctrl.clamp(0.0, 1.0),
             act: act.clamp(0.0, 1.0),
             lce: l * self.l0,
@@ -432,7 +452,7 @@ impl MappedMuscle {
             vce: velocity,
             fce: fce.max(0.0),
             fiso: fl.clamp(0.0, 1.0),
-        })
+        }
     }
 
     /// The compiled energy model of this muscle.
@@ -469,16 +489,7 @@ impl MappedMuscle {
         let fce = passive - force;
         // (A few ULPs below 0 at zero activation is rounding, not a negative FL.)
         let clamped = fl < 0.0 || fce < -1e-9 * self.f0;
-        let state = MuscleState {
-            stim: ctrl.clamp(0.0, 1.0),
-            act: act.clamp(0.0, 1.0),
-            lce: l * self.l0,
-            lce_opt: self.l0,
-            vce: velocity,
-            fce: fce.max(0.0),
-            fiso: fl.clamp(0.0, 1.0),
-        };
-        Ok((state, clamped))
+        Ok((self.muscle_state(ctrl, act, velocity, l, fl, fce), clamped))
     }
 
     #[allow(clippy::too_many_arguments)]
