@@ -261,11 +261,9 @@ unsafe fn init_either(
             }
         };
         let position = if fast {
-            // SAFETY: MuJoCo's model; `names` has `nactuator` entries and the measured
-            // ids are actuator ids.
-            let names = unsafe { names(m) };
-            // SAFETY: `m` is MuJoCo's compiled model, the ids are actuator ids.
-            let models = unsafe { FastModel::new(m, &inst.measured_ids(), &names) };
+            // SAFETY: `m` is MuJoCo's compiled model, the ids are actuator ids (their
+            // names in the same order).
+            let models = unsafe { FastModel::new(m, &inst.measured_ids(), inst.names()) };
             match models {
                 Ok(v) => Some(v),
                 Err(r) => {

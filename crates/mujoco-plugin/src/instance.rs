@@ -339,7 +339,7 @@ impl Instance {
         ctrl: &[f64],
         act: &[f64],
         length: &[f64],
-        velocity_force: impl VelocityForce,
+        velocity_force: impl FnMut(usize, usize) -> (f64, f64),
         energy_j: f64,
         out: &mut [f64],
     ) -> f64 {
@@ -470,22 +470,6 @@ impl Instance {
     }
 }
 
-/// Each measured muscle's actuator velocity and force for [`Instance::compute_with`]:
-/// any `FnMut(k, out_adr) -> (velocity, force)`, or a type of its own whose `get` is
-/// inlined into every group's loop (a closure called from several places may not be).
-pub trait VelocityForce {
-    /// The velocity and force of the `k`-th measured muscle, whose output address is
-    /// `out_adr`.
-    fn get(&mut self, k: usize, out_adr: usize) -> (f64, f64);
-}
-
-impl<F: FnMut(usize, usize) -> (f64, f64)> VelocityForce for F {
-    #[inline(always)]
-    fn get(&mut self, k: usize, out_adr: usize) -> (f64, f64) {
-        self(k, out_adr)
-    }
-}
-
 /// The measured muscles' states for [`Instance::compute_states`], by groups of
 /// [`LANES`].
 pub(crate) trait MuscleStates {
@@ -508,7 +492,7 @@ struct Given<'a, V> {
     velocity_force: V,
 }
 
-impl<V: VelocityForce> MuscleStates for Given<'_, V> {
+impl<V: FnMut(usize, usize) -> (f64, f64)> MuscleStates for Given<'_, V> {
     #[inline(always)]
     fn states(&mut self, first: usize, n: usize, x: &mut Lanes, bad: &mut [bool; LANES]) {
         for (lane, bad) in bad.iter_mut().enumerate().take(n) {
@@ -517,7 +501,7 @@ impl<V: VelocityForce> MuscleStates for Given<'_, V> {
             // address is at most the maximum `compute_with` checked.
             let state = unsafe {
                 let m = self.muscles.get_unchecked(k);
-                let (velocity, force) = self.velocity_force.get(k, m.out_adr);
+                let (velocity, force) = (self.velocity_force)(k, m.out_adr);
                 self.maps.get_unchecked(k).lane_state(
                     *self.ctrl.get_unchecked(m.ctrl_adr),
                     *self.act.get_unchecked(m.act_adr),

@@ -55,7 +55,7 @@ mod position;
 
 pub use config::{Config, ConfigError, ATTRIBUTES};
 pub use ffi::{is_registered, register, FAST_PLUGIN_NAME, PLUGIN_NAME};
-pub use instance::{ActuatorView, Instance, VelocityForce};
+pub use instance::{ActuatorView, Instance};
 
 #[cfg(feature = "python")]
 mod python;

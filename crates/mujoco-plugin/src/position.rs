@@ -187,7 +187,7 @@ fn muscle_bias(l: f64, b: f64, inv_b_1: f64, neg_force_fpmax: f64) -> f64 {
 /// step (the arithmetic after the moment-row dot products then runs over the lanes in
 /// vectors). A muscle without a muscle bias has `p_neg_force_fpmax` 0; one without
 /// force limits (−∞, ∞); one whose group `disableactuator` cannot disable `group_bit` 0.
-/// Padding lanes repeat the group's first muscle.
+/// Padding lanes repeat the group's last muscle.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 struct ForceGroup {
@@ -287,11 +287,10 @@ fn to_u32(i: c_int) -> u32 {
 }
 
 impl FastModel {
-    /// Reads actuators `ids` (measured muscles; `names` by actuator id) of `m`.
+    /// Reads actuators `ids` (measured muscles, named `names` in the same order) of `m`.
     ///
     /// # Safety
-    /// `m` must be a valid compiled `mjModel`, every id `< nactuator` and `names` have
-    /// `nactuator` entries.
+    /// `m` must be a valid compiled `mjModel` and every id `< nactuator`.
     pub(crate) unsafe fn new(
         m: *const mj::mjModel,
         ids: &[usize],
@@ -299,8 +298,9 @@ impl FastModel {
     ) -> Result<FastModel, Refused> {
         let muscles = ids
             .iter()
+            .zip(names)
             // SAFETY: as the caller promises.
-            .map(|&i| unsafe { read(m, i, &names[i]) })
+            .map(|(&i, name)| unsafe { read(m, i, name) })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(FastModel {
             groups: muscles.chunks(LANES).map(ForceGroup::new).collect(),
