@@ -119,6 +119,20 @@ pub(crate) fn step_time_rule(
     }
 }
 
+/// The model files of a staged search (`walk search`, each `walk sweep` task): `--model`,
+/// else the shipped gait's body ([`metab_gait::body_models::shipped_gait_body`]), with
+/// `--muscles`.
+pub(crate) fn search_model_files(
+    model: Option<&std::path::Path>,
+    muscles: &std::path::Path,
+) -> anyhow::Result<metab_optimise::driver::ModelFiles> {
+    let body = match model {
+        Some(m) => m.to_path_buf(),
+        None => metab_gait::body_models::shipped_gait_body()?,
+    };
+    super::optimise::model_files(Some(&body), Some(muscles))
+}
+
 /// The settings file shared by every stage (defaults without one).
 pub(crate) fn read_settings(path: Option<&std::path::Path>) -> anyhow::Result<WalkSettings> {
     match path {
@@ -169,11 +183,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
     let mut base = RunSpec::new(a.speed, SolverKind::Cmaes, Budget::Evaluations(1), a.seed);
     base.settings = read_settings(a.settings.as_deref())?;
     base.settings.target_speed_m_per_s = a.speed;
-    let body = match &a.model {
-        Some(m) => m.clone(),
-        None => metab_gait::body_models::shipped_gait_body()?,
-    };
-    base.model = super::optimise::model_files(Some(&body), Some(&a.muscles))?;
+    base.model = search_model_files(a.model.as_deref(), &a.muscles)?;
     base.command = std::env::args().collect::<Vec<_>>().join(" ");
     let mut spec = StagedSpec::walk(base, t, budgets)?;
     if a.free {

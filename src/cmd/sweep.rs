@@ -215,11 +215,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let mut base = RunSpec::new(1.0, SolverKind::Cmaes, Budget::Evaluations(1), 1);
     base.settings = super::search::read_settings(a.settings.as_deref())?;
     base.popsize = a.popsize;
-    let body = match &a.model {
-        Some(m) => m.clone(),
-        None => metab_gait::body_models::shipped_gait_body()?,
-    };
-    base.model = super::optimise::model_files(Some(&body), Some(&a.muscles))?;
+    base.model = super::search::search_model_files(a.model.as_deref(), &a.muscles)?;
     let plan = SweepPlan::new(speeds, seeds, base, rule, budgets, warm)?;
     let _lock = FolderLock::acquire(&out, SWEEP_LOCK, &holder("metab walk sweep"))?;
     let tasks = prepare(&out, &plan)?;
