@@ -106,10 +106,11 @@ def bench(name):
     on = {k: [] for k in runs}
     off = {k: [] for k in runs}
     spec_bits = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+    states = {k: np.empty(mujoco.mj_stateSize(m, spec_bits)) for k, (m, _) in runs.items()}
     for r in range(ROUNDS):
         for label, (m, d) in runs.items():
             d.ctrl[:] = 0.5 + 0.45 * np.sin(2 * np.pi * 0.01 * r + phase)
-            state = np.empty(mujoco.mj_stateSize(m, spec_bits))
+            state = states[label]
             mujoco.mj_getState(m, d, state, spec_bits)
             for sensors in (r % 2 == 0, r % 2 == 1):
                 # Both from the same state: the same steps, with and without sensors.
@@ -130,10 +131,10 @@ def bench(name):
     # orders' medians, in which the order effect cancels.
     on_first = np.arange(ROUNDS) % 2 == 0
 
-    def cost(k):
-        return 0.5 * float(np.median(diff[k][on_first]) + np.median(diff[k][~on_first]))
+    def order_medians(k):
+        return [float(np.median(diff[k][o])) for o in (on_first, ~on_first)]
 
-    own = cost("plain") if m0.nsensor else 0.0
+    own = 0.5 * sum(order_medians("plain")) if m0.nsensor else 0.0
     plain = float(np.median(on["plain"]))
     print(f"{name}: nu {m0.nu}, {nmus} muscles, nv {m0.nv}, nbody {m0.nbody}, "
           f"{m0.nsensor} sensors of its own ({own:.0f} ns/step); {STEPS} steps x "
@@ -142,8 +143,8 @@ def bench(name):
     for label in ("metab.energy", "metab.energy.fast"):
         m, d = runs[label]
         assert np.isfinite(d.sensordata).all()
-        extra = cost(label) - own
-        first, second = (float(np.median(diff[label][o])) - own for o in (on_first, ~on_first))
+        first, second = (x - own for x in order_medians(label))
+        extra = 0.5 * (first + second)
         print(f"  + {label:<18} +{extra:6.0f} ns/step [{first:.0f} on first, {second:.0f} "
               "off first] = "
               f"{extra / nmus:5.1f} ns/muscle/step = {100 * extra / plain:5.2f} % of mj_step")
