@@ -57,17 +57,23 @@ def schedule():
     return data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i > 0}
 
 
+def apply_schedule(m, d, t, cols):
+    """Sets each scheduled actuator's control (by name, at its control address) for the
+    time of `d`."""
+    for name, col in cols.items():
+        i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+        d.ctrl[m.actuator_ctrladr[i]] = np.interp(d.time, t, col)
+
+
 def run(m, d, steps, per_actuator=False):
     """Steps under the arm schedule; returns (Σ power·dt, Σ per-actuator power·dt,
     Σ terms·dt) using the sensor read after each step (its value at the step's start)."""
     t, cols = schedule()
-    ids = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i): i for i in range(m.nu)}
     nu = m.nu
     e_total, e_act, e_terms = 0.0, np.zeros(nu), np.zeros(4)
     dt = m.opt.timestep
     for _ in range(steps):
-        for name, col in cols.items():
-            d.ctrl[ids[name]] = np.interp(d.time, t, col)
+        apply_schedule(m, d, t, cols)
         mujoco.mj_step(m, d)
         s = d.sensordata
         e_total += s[0] * dt
@@ -218,9 +224,7 @@ def actuators_with_several_controls_before_the_muscles():
         dt = m.opt.timestep
         per = {}
         for _ in range(300):
-            for name, col in cols.items():
-                i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-                d.ctrl[m.actuator_ctrladr[i]] = np.interp(d.time, t, col)
+            apply_schedule(m, d, t, cols)
             mujoco.mj_step(m, d)
             for name in cols:
                 i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
@@ -277,9 +281,7 @@ def compare_variants(m, d, steps, before_step=None):
     dim = m.sensor_dim[0]
     worst = 0.0
     for k in range(steps):
-        for name, col in cols.items():
-            i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-            d.ctrl[m.actuator_ctrladr[i]] = np.interp(d.time, t, col)
+        apply_schedule(m, d, t, cols)
         if before_step:
             before_step(k)
         mujoco.mj_step(m, d)
