@@ -7,6 +7,8 @@ pub mod optimise;
 /// The /optimiser channel of a walking optimisation's run log.
 pub mod optimiser_log;
 pub mod plot;
+/// `metab walk reflex`: closed-loop reflex walking.
+pub mod reflex;
 pub mod replay;
 pub mod reproduce;
 /// The walking rows and markdown report of `metab reproduce`.

@@ -41,6 +41,9 @@ enum WalkCommand {
     /// cadence or --step-time), on this machine's cores or as a Slurm job array; gathers
     /// sweep.json, cot-vs-speed.svg and the best gait per speed.
     Sweep(Box<super::sweep::SweepArgs>),
+    /// Closed-loop reflex walking: optimise a reflex controller over many steps, or walk
+    /// one (with pushes).
+    Reflex(super::reflex::ReflexArgs),
     /// One task of a sweep (what each Slurm array task runs).
     #[command(hide = true)]
     SweepTask(super::sweep::SweepTaskArgs),
@@ -99,6 +102,7 @@ pub fn run(args: WalkArgs) -> anyhow::Result<ExitCode> {
         WalkCommand::Search(a) => super::search::run(a),
         WalkCommand::Sweep(a) => super::sweep::run(*a),
         WalkCommand::SweepTask(a) => super::sweep::run_task_command(a),
+        WalkCommand::Reflex(a) => super::reflex::run(a),
     }
 }
 

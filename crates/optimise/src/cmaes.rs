@@ -764,6 +764,7 @@ where
         let kv = argmin::kv!(
             "sigma" => self.sigma;
             "evals" => self.evals;
+            "elapsed_s" => self.elapsed_s();
             "gen_best" => gen_best;
             "gen_median" => gen_median;
             "axis_ratio" => self.axis_ratio();

@@ -835,7 +835,7 @@ pub fn run_search_locked<S: ProgressSink + 'static>(
 /// Whether argmin's executor stopped the search on Ctrl-C; if so the checkpoint is saved
 /// again as not terminated: the executor reloads this file on resume and would stop at
 /// once on a terminated state.
-fn resave_if_interrupted<S, I>(
+pub(crate) fn resave_if_interrupted<S, I>(
     cp: &RunCheckpoint,
     solver: &S,
     state: &I,
@@ -869,7 +869,10 @@ struct Ended {
 
 /// The solver and state of the last generation's checkpoint, after an interrupt inside a
 /// generation.
-fn saved_at_interrupt<S, I>(cp: &RunCheckpoint, out: &Path) -> Result<(S, I), OptimiseError>
+pub(crate) fn saved_at_interrupt<S, I>(
+    cp: &RunCheckpoint,
+    out: &Path,
+) -> Result<(S, I), OptimiseError>
 where
     S: Serialize + serde::de::DeserializeOwned,
     I: Serialize + serde::de::DeserializeOwned + ClearTermination,
@@ -1039,7 +1042,7 @@ pub(crate) fn read_json<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T, O
         .map_err(|e| OptimiseError::Checkpoint(format!("{}: {e}", p.display())))
 }
 
-fn write_json<T: Serialize>(p: &Path, v: &T) -> Result<(), OptimiseError> {
+pub(crate) fn write_json<T: Serialize>(p: &Path, v: &T) -> Result<(), OptimiseError> {
     let text = serde_json::to_string_pretty(v)
         .map_err(|e| OptimiseError::Run(format!("serialising {}: {e}", p.display())))?;
     std::fs::write(p, text + "\n").map_err(|source| OptimiseError::Io {

@@ -61,6 +61,8 @@ pub mod error;
 pub mod interrupt;
 pub mod problem;
 pub mod pso;
+pub mod reflex;
+pub mod reflex_driver;
 pub mod staged;
 
 pub use bounds::BoxTransform;

@@ -353,6 +353,76 @@ impl ReflexController {
         })
     }
 
+    /// Every scalar field as `(JSON path, lower, upper, value)`, bounds inclusive, in a
+    /// fixed order: what [`Self::validate`] checks and what an optimiser may vary.
+    pub fn fields(&self) -> Vec<(&'static str, f64, f64, f64)> {
+        self.scalars()
+            .into_iter()
+            .map(|((path, lo, hi), v)| (path, lo, hi, v))
+            .collect()
+    }
+
+    /// Sets a number by its JSON path: a scalar field of [`Self::fields`] (e.g.
+    /// `vasti.knee_gain`) or an element of the initial state (`initial.qpos[3]`). The value
+    /// is not validated here ([`Self::validate`] does that).
+    ///
+    /// # Errors
+    /// [`ReflexError::Invalid`] for a path that names no number.
+    pub fn set(&mut self, path: &str, value: f64) -> Result<(), ReflexError> {
+        let unknown = || ReflexError::invalid(path, "names no number of the controller");
+        if let Some(rest) = path.strip_prefix("initial.") {
+            let (name, index) = rest.split_once('[').ok_or_else(unknown)?;
+            let k: usize = index
+                .strip_suffix(']')
+                .and_then(|i| i.parse().ok())
+                .filter(|&k| k < NQ)
+                .ok_or_else(unknown)?;
+            match name {
+                "qpos" => self.initial.qpos[k] = value,
+                "qvel" => self.initial.qvel[k] = value,
+                _ => return Err(unknown()),
+            }
+            return Ok(());
+        }
+        let mut v = serde_json::to_value(&*self).map_err(|_| unknown())?;
+        let mut node = &mut v;
+        for key in path.split('.') {
+            node = node.get_mut(key).ok_or_else(unknown)?;
+        }
+        if !node.is_number() {
+            return Err(unknown());
+        }
+        *node = serde_json::Value::from(value);
+        *self = serde_json::from_value(v).map_err(|_| unknown())?;
+        Ok(())
+    }
+
+    /// The number at a JSON path (as [`Self::set`]).
+    ///
+    /// # Errors
+    /// [`ReflexError::Invalid`] for a path that names no number.
+    pub fn get(&self, path: &str) -> Result<f64, ReflexError> {
+        let unknown = || ReflexError::invalid(path, "names no number of the controller");
+        if let Some(rest) = path.strip_prefix("initial.") {
+            let (name, index) = rest.split_once('[').ok_or_else(unknown)?;
+            let k: usize = index
+                .strip_suffix(']')
+                .and_then(|i| i.parse().ok())
+                .filter(|&k| k < NQ)
+                .ok_or_else(unknown)?;
+            return match name {
+                "qpos" => Ok(self.initial.qpos[k]),
+                "qvel" => Ok(self.initial.qvel[k]),
+                _ => Err(unknown()),
+            };
+        }
+        self.fields()
+            .into_iter()
+            .find(|f| f.0 == path)
+            .map(|f| f.3)
+            .ok_or_else(unknown)
+    }
+
     /// The scalar fields with their allowed ranges, in a fixed order.
     fn scalars(&self) -> Vec<(Range, f64)> {
         let c = self;
@@ -388,7 +458,10 @@ impl ReflexController {
                 ("tibialis_anterior.soleus_force_gain", 0.0, 10.0),
                 c.tibialis_anterior.soleus_force_gain,
             ),
-            (("gastrocnemius.force_gain", 0.0, 10.0), c.gastrocnemius.force_gain),
+            (
+                ("gastrocnemius.force_gain", 0.0, 10.0),
+                c.gastrocnemius.force_gain,
+            ),
             (("vasti.stance_stim", 0.0, 1.0), c.vasti.stance_stim),
             (("vasti.force_gain", 0.0, 10.0), c.vasti.force_gain),
             (
@@ -412,8 +485,14 @@ impl ReflexController {
             ),
             (("glutei.stance.stance_stim", 0.0, 1.0), glu.stance_stim),
             (("glutei.stance.pitch_gain", 0.0, 20.0), glu.pitch_gain),
-            (("glutei.stance.pitch_rate_gain", 0.0, 10.0), glu.pitch_rate_gain),
-            (("glutei.swing_force_gain", 0.0, 10.0), c.glutei.swing_force_gain),
+            (
+                ("glutei.stance.pitch_rate_gain", 0.0, 10.0),
+                glu.pitch_rate_gain,
+            ),
+            (
+                ("glutei.swing_force_gain", 0.0, 10.0),
+                c.glutei.swing_force_gain,
+            ),
             (("iliopsoas.stance.stance_stim", 0.0, 1.0), hfl.stance_stim),
             (("iliopsoas.stance.pitch_gain", 0.0, 20.0), hfl.pitch_gain),
             (
@@ -534,7 +613,10 @@ mod tests {
         let mut c = example();
         c.soleus.force_gain = f64::NAN;
         let e = c.validate().unwrap_err().to_string();
-        assert!(e.starts_with("soleus.force_gain:") && e.contains("not finite"), "{e}");
+        assert!(
+            e.starts_with("soleus.force_gain:") && e.contains("not finite"),
+            "{e}"
+        );
         // in a file, JSON has no NaN: the parse error quotes the line with the field
         let text = serde_json::to_string_pretty(&example())
             .unwrap()
@@ -548,7 +630,10 @@ mod tests {
         let text = serde_json::to_string_pretty(&example()).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         let mut missing = v.clone();
-        missing["vasti"].as_object_mut().unwrap().remove("knee_gain");
+        missing["vasti"]
+            .as_object_mut()
+            .unwrap()
+            .remove("knee_gain");
         let e = ReflexController::from_json(&missing.to_string())
             .unwrap_err()
             .to_string();

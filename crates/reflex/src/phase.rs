@@ -130,11 +130,11 @@ mod tests {
             (leg(0.5, 0.30), leg(0.6, -0.30), GaitPhase::EarlyStance), // loaded, ahead
             (leg(1.0, 0.10), leg(0.0, -0.20), GaitPhase::EarlyStance),
             (leg(1.0, -0.05), leg(0.0, 0.00), GaitPhase::LateStance), // passes the hip
-            (leg(1.0, -0.20), leg(0.0, 0.20), GaitPhase::LateStance),  // other in swing
-            (leg(0.6, -0.30), leg(0.5, 0.30), GaitPhase::Liftoff),     // other lands ahead
-            (leg(0.1, -0.35), leg(0.9, 0.25), GaitPhase::Swing),       // unloaded
-            (leg(0.0, 0.05), leg(1.0, 0.00), GaitPhase::Swing),        // not far enough
-            (leg(0.0, 0.20), leg(1.0, -0.10), GaitPhase::Landing),     // well ahead
+            (leg(1.0, -0.20), leg(0.0, 0.20), GaitPhase::LateStance), // other in swing
+            (leg(0.6, -0.30), leg(0.5, 0.30), GaitPhase::Liftoff),    // other lands ahead
+            (leg(0.1, -0.35), leg(0.9, 0.25), GaitPhase::Swing),      // unloaded
+            (leg(0.0, 0.05), leg(1.0, 0.00), GaitPhase::Swing),       // not far enough
+            (leg(0.0, 0.20), leg(1.0, -0.10), GaitPhase::Landing),    // well ahead
             (leg(0.0, 0.30), leg(1.0, -0.25), GaitPhase::Landing),
             (leg(0.4, 0.30), leg(0.6, -0.30), GaitPhase::EarlyStance), // lands
         ];
@@ -157,7 +157,11 @@ mod tests {
             next_phase(&p, GaitPhase::Landing, &at, &none),
             GaitPhase::Landing
         );
-        for s in [GaitPhase::EarlyStance, GaitPhase::LateStance, GaitPhase::Liftoff] {
+        for s in [
+            GaitPhase::EarlyStance,
+            GaitPhase::LateStance,
+            GaitPhase::Liftoff,
+        ] {
             assert_eq!(next_phase(&p, s, &none, &at), GaitPhase::Swing);
         }
     }
