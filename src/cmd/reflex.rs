@@ -111,8 +111,8 @@ pub fn run(args: ReflexArgs) -> anyhow::Result<ExitCode> {
 
 /// The default start: Geyer & Herr's gains at the shipped open-loop step's initial state.
 fn default_start() -> anyhow::Result<ReflexController> {
-    let path = "models/walk-1.2.json";
-    let step = StepParams::from_path(path).with_context(|| format!("reading {path}"))?;
+    let path = format!("{}/walk-1.2.json", metab_gait::body_models::MODELS_DIR);
+    let step = StepParams::from_path(&path).with_context(|| format!("reading {path}"))?;
     let (Some(qpos), Some(qvel)) = (step.initial.qpos, step.initial.qvel) else {
         anyhow::bail!("{path} has no explicit initial state");
     };
@@ -120,7 +120,7 @@ fn default_start() -> anyhow::Result<ReflexController> {
     c.model = step.model.clone();
     c.muscles = step.muscles.clone();
     c.notes = Some(format!(
-        "Geyer & Herr (2010) gains at the initial state of {path}"
+        "Geyer & Herr (2010) gains at the initial state of models/walk-1.2.json"
     ));
     Ok(c)
 }
