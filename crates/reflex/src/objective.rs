@@ -8,6 +8,7 @@
 //! | `cost_of_transport` | UMB03 gross CoT, J/(kg·m), whole-body energy over the walk after the second heel strike divided by `max(distance, 1 m)` | [`Weights::cost_of_transport`] = 1 |
 //! | `grf` | mean vertical GRF above 1.4 BW over the run, BW | [`Weights::grf`] = 10 |
 //! | `joint_limit` | mean soft-limit moment magnitude over the run, N·m | [`Weights::joint_limit`] = 0.01 |
+//! | `winter_shape` | optional: mean RMS difference, degrees, of the stride-averaged hip, knee and ankle angles from Winter's over the percent of the stride (a shape, with no time scale: the step time stays free); 60° without a full stride | [`Weights::winter_shape`] = 0 (off) |
 //!
 //! The fall and speed terms dominate until the model walks: a run that falls halfway pays
 //! 50, far more than any cost of transport (3–5), and falling later is always better.
@@ -88,6 +89,10 @@ pub struct Weights {
     pub grf: f64,
     /// Per N·m of mean soft-limit moment.
     pub joint_limit: f64,
+    /// Per degree of RMS difference from Winter's angle shapes (0: off; needs a recorded
+    /// trajectory).
+    #[serde(default)]
+    pub winter_shape: f64,
 }
 
 impl Default for Weights {
@@ -98,6 +103,7 @@ impl Default for Weights {
             cost_of_transport: 1.0,
             grf: 10.0,
             joint_limit: 0.01,
+            winter_shape: 0.0,
         }
     }
 }
@@ -115,6 +121,9 @@ pub struct Terms {
     pub grf: f64,
     /// Weighted joint-limit term.
     pub joint_limit: f64,
+    /// Weighted Winter-shape term (0 when off).
+    #[serde(default)]
+    pub winter_shape: f64,
     /// Sum of the weighted terms.
     pub total: f64,
     /// The window the speed and CoT were measured over.
@@ -140,12 +149,34 @@ pub fn score(o: &WalkOutcome, goal: &SpeedGoal, w: &Weights) -> Terms {
         cost_of_transport: w.cost_of_transport * cot,
         grf: w.grf * o.grf_excess_bw_s / d,
         joint_limit: w.joint_limit * o.joint_limit_nm_s / d,
+        winter_shape: if w.winter_shape > 0.0 {
+            w.winter_shape * winter_shape_rms_deg(o).unwrap_or(NO_STRIDE_RMS_DEG)
+        } else {
+            0.0
+        },
         total: 0.0,
         window,
     };
-    t.total = t.fall + t.speed + t.cost_of_transport + t.grf + t.joint_limit;
+    t.total = t.fall + t.speed + t.cost_of_transport + t.grf + t.joint_limit + t.winter_shape;
     if !t.total.is_finite() {
         t.total = 1e6;
     }
     t
+}
+
+/// The Winter-shape value of a walk without a full stride after its second heel strike,
+/// degrees.
+pub const NO_STRIDE_RMS_DEG: f64 = 60.0;
+
+/// Mean over hip, knee and ankle of the RMS difference, degrees, between the
+/// stride-averaged angles after the second heel strike and Winter's mean at the same
+/// percent of the stride (`None` without a recorded trajectory or a full stride).
+pub fn winter_shape_rms_deg(o: &WalkOutcome) -> Option<f64> {
+    let tr = o.trajectory.as_ref()?;
+    let from = o.heel_strikes.get(1)?.t_s;
+    let strides = crate::gait::strides(o, from);
+    let c = crate::gait::stride_curves(tr, &strides, o.body_mass_kg * metab_gait::planar::GRAVITY)?;
+    let w = metab_gait::winter::WinterGait::shipped().ok()?;
+    let fit = metab_gait::metrics::winter_fit(&w, &c.pct, &c.angles);
+    Some((fit.hip.rms_deg + fit.knee.rms_deg + fit.ankle.rms_deg) / 3.0)
 }
