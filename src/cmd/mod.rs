@@ -9,8 +9,6 @@ pub mod optimiser_log;
 pub mod plot;
 pub mod replay;
 pub mod reproduce;
-/// The walking rows and markdown report of `metab reproduce`.
-pub mod reproduce_walk;
 /// `metab walk search`: the staged search.
 pub mod search;
 /// `metab walk sweep` and its hidden task command.

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 use metab_muscle::MuscleSet;
-use metab_reproduce::{reproduce, Settings};
+use metab_reproduce::{full_report, walk, Settings, WalkInputs};
 
 /// Runs the isolated-muscle experiments of Umberger, Gerritsen & Martin (2003) and prints
 /// each result beside the paper's number and the experimental band, with pass/fail
@@ -56,9 +56,6 @@ pub struct ReproduceArgs {
     quick: bool,
 }
 
-/// The shipped speed sweep folder.
-pub const SHIPPED_SWEEP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/sweep-1");
-
 /// Creates `dir` if needed and checks a file can be written in it, before any computing.
 fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
     fs::create_dir_all(dir)
@@ -70,7 +67,8 @@ fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs `metab reproduce`.
+/// Runs `metab reproduce`: the library's [`full_report`], printed, written and with the
+/// walking step's run log drawn.
 pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &args.out {
         prepare_out_dir(dir)?;
@@ -84,80 +82,43 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         skip_fig3_sweep: args.quick,
         ..Settings::default()
     };
-    let mut result = reproduce(&set, &settings).context("running the experiments")?;
-    let gait = args
-        .gait
-        .clone()
-        .unwrap_or_else(super::reproduce_walk::shipped_gait);
-    let (walk_section, walking) =
-        super::reproduce_walk::run(&gait, args.muscles.as_deref(), args.out.as_deref())
-            .context("running the walking step")?;
-    result.report.sections.push(walk_section);
-    if let Some(g) = &walking.gait_metrics {
-        result
-            .report
-            .sections
-            .push(super::reproduce_walk::gait_section(g));
+    let inputs = WalkInputs {
+        gait: args.gait.clone().unwrap_or_else(walk::shipped_gait),
+        muscles: args.muscles.clone(),
+        sweep: args.sweep.clone(),
+        log_dir: args.out.clone(),
+        git_commit: super::walk_log::git_commit(),
+        ..WalkInputs::default()
+    };
+    let mut full = full_report(&set, &settings, &inputs).context("reproducing the paper")?;
+    if let (Some(dir), Some(written)) = (&args.out, &full.walking.log_written) {
+        eprintln!("wrote {}", super::walk_log::describe(written));
+        let log = metab_runlog::RunLog::open(&written.path)?;
+        let stem = inputs
+            .gait
+            .file_stem()
+            .map_or_else(|| "walk".into(), |s| s.to_string_lossy().into_owned());
+        let plot_dir = dir.join(stem);
+        std::fs::create_dir_all(&plot_dir)
+            .with_context(|| format!("cannot create {}", plot_dir.display()))?;
+        for p in super::plot::write_plots(&log, &plot_dir)? {
+            eprintln!("wrote {}", p.display());
+            full.walking.plots.push(p.display().to_string());
+        }
     }
-    let curve = super::reproduce_walk::step_time_curve(std::path::Path::new(
-        super::reproduce_walk::STEP_TIME_CURVE,
-    ))?;
-    let curve_fig = curve.map(|(section, fig)| {
-        result.report.sections.push(section);
-        fig
-    });
-    let sweep_file = args
-        .sweep
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(SHIPPED_SWEEP))
-        .join("sweep.json");
-    anyhow::ensure!(
-        args.sweep.is_none() || sweep_file.exists(),
-        "--sweep: {} does not exist (gather the sweep first: metab walk sweep ... --out DIR)",
-        sweep_file.display()
-    );
-    let sweep = metab_reproduce::cot_speed::read_sweep(&sweep_file).map_err(anyhow::Error::msg)?;
-    let (sweep_section, sweep_plot) =
-        metab_reproduce::cot_speed::section(&sweep_file, sweep.as_ref());
-    result.report.sections.push(sweep_section);
-    let mut json = serde_json::to_value(&result).context("serialising the results")?;
-    json["walking"] = serde_json::to_value(&walking).context("serialising the walking step")?;
 
     let stdout = io::stdout();
     let mut out = stdout.lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut out, &json).context("writing JSON")?;
+        serde_json::to_writer_pretty(&mut out, &full.json()?).context("writing JSON")?;
         writeln!(out)?;
     } else {
-        write!(out, "{}", result.report.table())?;
+        write!(out, "{}", full.reproduction.report.table())?;
     }
     out.flush()?;
 
     if let Some(dir) = &args.out {
-        let json_path = dir.join("reproduce.json");
-        let text = serde_json::to_string_pretty(&json).context("serialising the results")? + "\n";
-        metab_runlog::export::write_to_file(&json_path, |w| Ok(w.write_all(text.as_bytes())?))
-            .with_context(|| format!("cannot write {}", json_path.display()))?;
-        let md_path = dir.join("report.md");
-        let md = super::reproduce_walk::markdown(&result.report);
-        metab_runlog::export::write_to_file(&md_path, |w| Ok(w.write_all(md.as_bytes())?))
-            .with_context(|| format!("cannot write {}", md_path.display()))?;
-        let mut plots = result.write_plots(dir).context("writing plots")?;
-        if let Some(fig) = &curve_fig {
-            let path = dir.join("step-time-curve.svg");
-            fig.write_svg(&path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            plots.push(path);
-        }
-        if let Some(plot) = &sweep_plot {
-            let path = dir.join("cot-vs-speed.svg");
-            plot.write_svg(&path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            plots.push(path);
-        }
-        eprintln!("wrote {}", md_path.display());
-        eprintln!("wrote {}", json_path.display());
-        for p in plots {
+        for p in full.write(dir)? {
             eprintln!("wrote {}", p.display());
         }
     }

@@ -36,6 +36,32 @@ pub enum ReproduceError {
     /// The knee-ergometer experiment failed.
     #[error("knee ergometer: {0}")]
     Knee(#[from] crate::knee::KneeError),
+    /// The walking step's gait file, body or simulation failed.
+    #[error("walking step {}: {source}", gait.display())]
+    Walk {
+        /// The step-parameter file.
+        gait: PathBuf,
+        /// Why.
+        #[source]
+        source: metab_gait::GaitError,
+    },
+    /// The walking step's model or run log failed.
+    #[error("walking step: {0}")]
+    WalkLog(#[from] metab_walk_log::WalkLogError),
+    /// A file could not be hashed or a run log not read.
+    #[error("run log: {0}")]
+    RunLog(#[from] metab_runlog::RunLogError),
+    /// A data file the report reads (step-time curve, sweep) exists but is not usable.
+    #[error("{}: {message}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A report file could not be written.
+    #[error("{0}")]
+    Export(#[from] metab_runlog::ExportError),
     /// A result could not be written.
     #[error("cannot write {path}: {source}")]
     Io {

@@ -29,9 +29,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! Everything at once, as `metab reproduce` runs it: [`reproduce`] returns a
-//! [`Reproduction`] (serialisable; its [`Reproduction::report`] prints as a table) and
-//! [`Reproduction::write_plots`] writes the figures.
+//! The isolated-muscle experiments at once: [`reproduce`] returns a [`Reproduction`]
+//! (serialisable; its [`Reproduction::report`] prints as a table) and
+//! [`Reproduction::write_plots`] writes the figures. The whole report as `metab
+//! reproduce` writes it, with the walking step ([`walk`]), the step-time curve and the
+//! speed sweep: [`full_report`] and [`FullReport::write`].
 
 #![warn(missing_docs)]
 
@@ -47,6 +49,7 @@ pub mod knee;
 pub mod numeric;
 pub mod plot;
 pub mod report;
+pub mod walk;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -157,5 +160,175 @@ impl Reproduction {
                 Ok(path)
             })
             .collect()
+    }
+}
+
+/// Where the walking parts of the full report come from; `Default` reads the shipped
+/// files and writes no run log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkInputs {
+    /// The step-parameter file of the walking rows ([`walk::shipped_gait`]).
+    pub gait: PathBuf,
+    /// Muscles for the walking step (`None`: the gait file's own set).
+    pub muscles: Option<PathBuf>,
+    /// The cost-of-transport-vs-step-time table ([`walk::shipped_step_time_curve`]; its
+    /// section is left out when the file is absent).
+    pub step_time_curve: PathBuf,
+    /// A gathered speed sweep folder (`None`: the shipped one, or a section saying there
+    /// is none). A folder given here must hold a `sweep.json`.
+    pub sweep: Option<PathBuf>,
+    /// Write the walking step's run log `<gait stem>.mcap` into this folder.
+    pub log_dir: Option<PathBuf>,
+    /// The git commit to record in the run log and the markdown report.
+    pub git_commit: Option<String>,
+}
+
+impl Default for WalkInputs {
+    fn default() -> Self {
+        WalkInputs {
+            gait: walk::shipped_gait(),
+            muscles: None,
+            step_time_curve: walk::shipped_step_time_curve(),
+            sweep: None,
+            log_dir: None,
+            git_commit: None,
+        }
+    }
+}
+
+/// The full report of `metab reproduce`: every experiment, the walking step, the
+/// step-time curve and the speed sweep.
+#[derive(Debug, Clone)]
+pub struct FullReport {
+    /// The isolated-muscle experiments and the knee, with every section of the report
+    /// (walking, gait, step-time curve and sweep sections appended).
+    pub reproduction: Reproduction,
+    /// The walking step.
+    pub walking: walk::Walking,
+    /// The step-time curve's figure, when the curve file exists.
+    pub step_time_figure: Option<plot::Figure>,
+    /// The CoT-vs-speed plot, when there is a sweep.
+    pub sweep_plot: Option<plot::Plot>,
+    /// The git commit the markdown names.
+    pub git_commit: Option<String>,
+}
+
+/// Runs every experiment on `set` with `settings`, then the walking parts of `inputs`.
+///
+/// # Errors
+/// [`ReproduceError`] from the first experiment that fails; [`ReproduceError::Data`] for
+/// a `sweep` folder without `sweep.json` (checked before anything runs), or a curve or
+/// sweep file that does not parse.
+pub fn full_report(
+    set: &MuscleSet,
+    settings: &Settings,
+    inputs: &WalkInputs,
+) -> Result<FullReport, ReproduceError> {
+    let sweep_file = inputs
+        .sweep
+        .clone()
+        .unwrap_or_else(walk::shipped_sweep)
+        .join("sweep.json");
+    if inputs.sweep.is_some() && !sweep_file.exists() {
+        return Err(ReproduceError::Data {
+            path: sweep_file,
+            message: "does not exist (gather the sweep first: metab walk sweep ... --out DIR)"
+                .into(),
+        });
+    }
+    let mut reproduction = reproduce(set, settings)?;
+    let sections = &mut reproduction.report.sections;
+    let (walk_section, walking) = walk::walking_step(
+        &inputs.gait,
+        inputs.muscles.as_deref(),
+        inputs.log_dir.as_deref(),
+        inputs.git_commit.clone(),
+    )?;
+    sections.push(walk_section);
+    if let Some(g) = &walking.gait_metrics {
+        sections.push(walk::gait_section(g));
+    }
+    let step_time_figure = walk::step_time_curve(&inputs.step_time_curve)?.map(|(s, fig)| {
+        sections.push(s);
+        fig
+    });
+    let sweep = cot_speed::read_sweep(&sweep_file).map_err(|message| ReproduceError::Data {
+        path: sweep_file.clone(),
+        message,
+    })?;
+    let (sweep_section, sweep_plot) = cot_speed::section(&sweep_file, sweep.as_ref());
+    sections.push(sweep_section);
+    Ok(FullReport {
+        reproduction,
+        walking,
+        step_time_figure,
+        sweep_plot,
+        git_commit: inputs.git_commit.clone(),
+    })
+}
+
+impl FullReport {
+    /// Every result as `reproduce.json` holds it (the experiments, with `walking`).
+    ///
+    /// # Errors
+    /// [`ReproduceError::Data`] if a result does not serialise.
+    pub fn json(&self) -> Result<serde_json::Value, ReproduceError> {
+        let data = |e: serde_json::Error| ReproduceError::Data {
+            path: PathBuf::from("reproduce.json"),
+            message: e.to_string(),
+        };
+        let mut json = serde_json::to_value(&self.reproduction).map_err(data)?;
+        json["walking"] = serde_json::to_value(&self.walking).map_err(data)?;
+        Ok(json)
+    }
+
+    /// The report as markdown (`report.md`).
+    pub fn markdown(&self) -> String {
+        self.reproduction
+            .report
+            .markdown(self.git_commit.as_deref())
+    }
+
+    /// Writes `report.md`, `reproduce.json` and every figure (`fig1.svg` …,
+    /// `step-time-curve.svg`, `cot-vs-speed.svg`) into `dir` (which must exist), each
+    /// file complete or not at all; returns the paths written, the two documents first.
+    ///
+    /// # Errors
+    /// [`ReproduceError::Io`] or [`ReproduceError::Export`] naming the file that could not
+    /// be written.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ReproduceError> {
+        let write_text = |name: &str, text: String| -> Result<PathBuf, ReproduceError> {
+            let path = dir.join(name);
+            metab_runlog::export::write_to_file(&path, |w| {
+                std::io::Write::write_all(w, text.as_bytes()).map_err(Into::into)
+            })?;
+            Ok(path)
+        };
+        let json = serde_json::to_string_pretty(&self.json()?).map_err(|e| {
+            ReproduceError::Data {
+                path: dir.join("reproduce.json"),
+                message: e.to_string(),
+            }
+        })? + "\n";
+        let mut written = vec![
+            write_text("report.md", self.markdown())?,
+            write_text("reproduce.json", json)?,
+        ];
+        written.extend(self.reproduction.write_plots(dir)?);
+        let svg = |name: &str, write: &dyn Fn(&Path) -> std::io::Result<()>| {
+            let path = dir.join(name);
+            write(&path).map_err(|source| ReproduceError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            Ok::<_, ReproduceError>(path)
+        };
+        if let Some(fig) = &self.step_time_figure {
+            written.push(svg("step-time-curve.svg", &|p| fig.write_svg(p))?);
+        }
+        if let Some(plot) = &self.sweep_plot {
+            written.push(svg("cot-vs-speed.svg", &|p| plot.write_svg(p))?);
+        }
+        Ok(written)
     }
 }

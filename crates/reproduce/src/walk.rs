@@ -1,19 +1,59 @@
-//! The walking rows of `metab reproduce`: one step simulated from the shipped optimised
-//! gait (`models/walk-1.2.json`) beside UMB03's "Locomotion" numbers, its run log and its
-//! plots; and `report.md`, the whole report as markdown.
+//! The walking rows of the report: one step simulated from the shipped optimised gait
+//! (`models/walk-1.2.json`) beside UMB03's "Locomotion" numbers, optionally with its run
+//! log ([`walking_step`]); that step's gait against people's ([`gait_section`]); and the
+//! shipped cost-of-transport-vs-step-time curve ([`step_time_curve`]).
+//!
+//! ```no_run
+//! let (section, walking) =
+//!     metab_reproduce::walk::walking_step(&metab_reproduce::walk::shipped_gait(), None, None, None)?;
+//! println!("{} rows; {:?} W/kg", section.rows.len(),
+//!     walking.outcome.map(|o| o.metabolic_rate_w_per_kg));
+//! # Ok::<(), metab_reproduce::ReproduceError>(())
+//! ```
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use metab_gait::{simulate, Outcome, SimOptions, StepParams};
-use metab_reproduce::report::{fmt_num, Band, Report, Row, Section};
+use metab_optimise::problem::Periodicity;
+use metab_runlog::WriteSummary;
+use metab_walk_log::ModelSource;
 use serde::Serialize;
 
-use super::walk_log::{self, ModelSource};
+use crate::plot::{Figure, Plot, Style};
+use crate::report::{Band, Row, Section};
+use crate::ReproduceError;
 
-/// The shipped optimised gait at 1.2 m/s (written by `metab walk optimise`).
-pub const SHIPPED_GAIT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-1.2.json");
+/// The shipped optimised gait at 1.2 m/s (written by `metab walk search`).
+pub const SHIPPED_GAIT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/walk-1.2.json");
+
+/// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
+/// written by `crates/optimise/examples/step_time_curve.rs`).
+pub const STEP_TIME_CURVE: &str =
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/step-time-curve.json");
+
+/// The shipped speed sweep folder (`metab walk sweep --out DIR`).
+pub const SHIPPED_SWEEP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/sweep-1");
+
+/// `path` without its `..` detours when it exists (the report names the files it read),
+/// else as given.
+pub(crate) fn tidy(path: &str) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| PathBuf::from(path))
+}
+
+/// The default gait file, as a path.
+pub fn shipped_gait() -> PathBuf {
+    tidy(SHIPPED_GAIT)
+}
+
+/// The shipped step-time curve file, as a path.
+pub fn shipped_step_time_curve() -> PathBuf {
+    tidy(STEP_TIME_CURVE)
+}
+
+/// The shipped speed sweep folder, as a path.
+pub fn shipped_sweep() -> PathBuf {
+    tidy(SHIPPED_SWEEP)
+}
 
 /// Section id of the walking rows.
 pub const SECTION_ID: &str = "walk";
@@ -31,25 +71,40 @@ pub struct Walking {
     pub outcome: Option<Outcome>,
     /// Periodicity of the step (end state against the mirrored start, the optimiser's
     /// measure).
-    pub periodicity: Option<metab_optimise::problem::Periodicity>,
+    pub periodicity: Option<Periodicity>,
     /// The run log, if one was written.
     pub log: Option<String>,
-    /// The plots, if written.
+    /// The plots drawn from the run log (the library draws none; the CLI adds its own).
     pub plots: Vec<String>,
     /// The step's gait metrics (against people in the `walk-gait` section).
     pub gait_metrics: Option<metab_gait::metrics::GaitMetrics>,
+    /// What the run log writer wrote, if a log was written.
+    #[serde(skip)]
+    pub log_written: Option<WriteSummary>,
 }
 
-/// Runs the walking experiment: simulates one step of `gait` (if it exists) on the default
-/// model with the muscles of `muscles`, logging it and plotting it into `out` if given.
+/// The muscle file of a `--muscles NAME|FILE`-style name (`None`: the shipped set).
+fn muscles_file(name: Option<&str>) -> Option<PathBuf> {
+    name.map_or_else(
+        || metab_gait::muscle_sets::MuscleSource::Named(Default::default()),
+        metab_gait::muscle_sets::MuscleSource::parse,
+    )
+    .file()
+}
+
+/// Runs the walking experiment: simulates one step of `gait` (if it exists) on the body
+/// the gait file names with the muscles of `muscles` (default: the gait file's own set),
+/// writing its run log to `log_dir/<gait stem>.mcap` if `log_dir` is given (recording
+/// `git_commit`).
 ///
 /// # Errors
-/// An unreadable gait file, a failed simulation, files that cannot be written.
-pub fn run(
+/// An unreadable gait file, a failed simulation, a log that cannot be written.
+pub fn walking_step(
     gait: &Path,
     muscles: Option<&Path>,
-    out: Option<&Path>,
-) -> anyhow::Result<(Section, Walking)> {
+    log_dir: Option<&Path>,
+    git_commit: Option<String>,
+) -> Result<(Section, Walking), ReproduceError> {
     let mut walking = Walking {
         gait: gait.display().to_string(),
         shipped: gait.exists(),
@@ -59,6 +114,7 @@ pub fn run(
         log: None,
         plots: Vec::new(),
         gait_metrics: None,
+        log_written: None,
     };
     if !walking.shipped {
         let section = Section {
@@ -76,16 +132,19 @@ pub fn run(
         };
         return Ok((section, walking));
     }
+    let walk_err = |source| ReproduceError::Walk {
+        gait: gait.to_owned(),
+        source,
+    };
     walking.sha256 = Some(metab_runlog::sha256_file(gait)?);
-    let params = StepParams::from_path(gait)
-        .with_context(|| format!("reading the gait {}", gait.display()))?;
+    let params = StepParams::from_path(gait).map_err(walk_err)?;
     // the gait's own muscle set (`muscles` in the file) unless the caller gives one
     let muscles_path = match muscles {
         Some(m) => Some(m.to_owned()),
-        None => super::walk::muscles_file(params.muscles.as_deref().map(Path::new)),
+        None => muscles_file(params.muscles.as_deref()),
     };
     // and its own body (`model` in the file: a file of models/)
-    let model_path = metab_gait::body_models::step_body(params.model.as_deref())?;
+    let model_path = metab_gait::body_models::step_body(params.model.as_deref()).map_err(walk_err)?;
     let source = ModelSource {
         model_path,
         muscles_path,
@@ -98,29 +157,26 @@ pub fn run(
         record: Some(metab_gait::params::RecordOptions::default()),
         ..SimOptions::default()
     };
-    let outcome = match out {
+    let outcome = match log_dir {
         Some(dir) => {
             let stem = gait
                 .file_stem()
                 .map_or_else(|| "walk".into(), |s| s.to_string_lossy().into_owned());
             let path = dir.join(format!("{stem}.mcap"));
-            let (o, written) =
-                walk_log::simulate_and_log(&path, &source, &model, &params, &opts, Some(gait))
-                    .with_context(|| format!("simulating {}", gait.display()))?;
-            eprintln!("wrote {}", walk_log::describe(&written));
+            let (o, written) = metab_walk_log::simulate_and_log(
+                &path,
+                &source,
+                &model,
+                &params,
+                &opts,
+                Some(gait),
+                git_commit,
+            )?;
             walking.log = Some(written.path.display().to_string());
-            let log = metab_runlog::RunLog::open(&written.path)?;
-            let plot_dir = dir.join(&stem);
-            std::fs::create_dir_all(&plot_dir)
-                .with_context(|| format!("cannot create {}", plot_dir.display()))?;
-            for p in super::plot::write_plots(&log, &plot_dir)? {
-                eprintln!("wrote {}", p.display());
-                walking.plots.push(p.display().to_string());
-            }
+            walking.log_written = Some(written);
             o
         }
-        None => simulate(&model, &params, &opts)
-            .with_context(|| format!("simulating {}", gait.display()))?,
+        None => simulate(&model, &params, &opts).map_err(walk_err)?,
     };
     let periodicity =
         metab_optimise::problem::periodicity(&outcome.initial_state, &outcome.final_state);
@@ -159,7 +215,7 @@ fn section(
     muscles: &str,
     step_time_source: Option<&str>,
     o: &Outcome,
-    p: &metab_optimise::problem::Periodicity,
+    p: &Periodicity,
 ) -> Section {
     let e = "Walking, one step";
     let cot = o.cost_of_transport_j_per_kg_m;
@@ -273,66 +329,6 @@ fn section(
         rows,
         notes: Vec::new(),
     }
-}
-
-/// The report as markdown: per experiment its protocol in one line and a table of
-/// quantity, paper, experimental/human band, ours, target and pass/fail.
-pub fn markdown(report: &Report) -> String {
-    let cell = |s: &str| s.replace('|', "\\|").replace('\n', " ");
-    let mut md = String::from("# Reproduction of Umberger, Gerritsen & Martin (2003)\n\n");
-    let missed = report.missed();
-    let _ = writeln!(
-        md,
-        "{} of {} targets met. Generated by `metab reproduce` (metab {}{}).\n",
-        report.targets() - missed.len(),
-        report.targets(),
-        env!("CARGO_PKG_VERSION"),
-        walk_log::git_commit().map_or(String::new(), |c| format!(", git {c}"))
-    );
-    for s in &report.sections {
-        let _ = writeln!(md, "## {}\n", cell(&s.title));
-        let _ = writeln!(md, "Protocol: {}\n", cell(&s.protocol));
-        for n in &s.notes {
-            let _ = writeln!(md, "Note: {}\n", cell(n));
-        }
-        if s.rows.is_empty() {
-            md.push_str("_No rows._\n\n");
-            continue;
-        }
-        md.push_str(
-            "| experiment | quantity | paper | experiment / human | ours | target | result |\n\
-             |---|---|---|---|---:|---|---|\n",
-        );
-        for r in &s.rows {
-            let ours = if r.unit.is_empty() {
-                fmt_num(r.ours)
-            } else {
-                format!("{} {}", fmt_num(r.ours), r.unit)
-            };
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} |",
-                cell(&r.experiment),
-                cell(&r.quantity),
-                cell(&r.paper),
-                cell(&r.experimental),
-                cell(&ours),
-                r.target.map_or("-".into(), |b| cell(&b.to_string())),
-                match r.pass {
-                    Some(true) => "pass",
-                    Some(false) => "**MISS**",
-                    None => "info",
-                }
-            );
-        }
-        md.push('\n');
-    }
-    md
-}
-
-/// The default gait file, as a path.
-pub fn shipped_gait() -> PathBuf {
-    PathBuf::from(SHIPPED_GAIT)
 }
 
 /// Section id of the gait-against-people rows.
@@ -491,11 +487,6 @@ pub fn gait_section(g: &metab_gait::metrics::GaitMetrics) -> Section {
     }
 }
 
-/// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
-/// written by `crates/optimise/examples/step_time_curve.rs`).
-pub const STEP_TIME_CURVE: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/models/step-time-curve.json");
-
 /// One point of the shipped curve (the fields the report reads).
 #[derive(Debug, Clone, serde::Deserialize)]
 pub struct CurvePoint {
@@ -520,17 +511,18 @@ pub const HUMAN_STEP_TIME_BAND_S: [f64; 2] = [0.50, 0.62];
 /// The cost-of-transport-vs-step-time rows and figure from `path` (none if it is absent).
 ///
 /// # Errors
-/// A file that exists but does not parse, or holds no point that walked.
-pub fn step_time_curve(
-    path: &Path,
-) -> anyhow::Result<Option<(Section, metab_reproduce::plot::Figure)>> {
+/// [`ReproduceError::Data`]: a file that exists but does not parse, or holds no point
+/// that walked.
+pub fn step_time_curve(path: &Path) -> Result<Option<(Section, Figure)>, ReproduceError> {
     if !path.exists() {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let curve: Curve =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let data_err = |message: String| ReproduceError::Data {
+        path: path.to_owned(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| data_err(e.to_string()))?;
+    let curve: Curve = serde_json::from_str(&text).map_err(|e| data_err(e.to_string()))?;
     let walked: Vec<&CurvePoint> = curve
         .points
         .iter()
@@ -542,7 +534,7 @@ pub fn step_time_curve(
             a.cost_of_transport_j_per_kg_m
                 .total_cmp(&b.cost_of_transport_j_per_kg_m)
         })
-        .with_context(|| format!("{}: no point that walked", path.display()))?;
+        .ok_or_else(|| data_err("no point that walked".into()))?;
     let e = "CoT vs prescribed step time";
     let mut rows: Vec<Row> = walked
         .iter()
@@ -574,7 +566,7 @@ pub fn step_time_curve(
         .map(|p| (p.step_time_s, p.cost_of_transport_j_per_kg_m))
         .unzip();
     let ymax = ys.iter().copied().fold(0.0, f64::max) * 1.05;
-    let plot = metab_reproduce::plot::Plot::new(
+    let plot = Plot::new(
         "cost of transport against prescribed step time, 1.2 m/s",
         "step time (s)",
         "cost of transport (J/(kg·m))",
@@ -584,10 +576,10 @@ pub fn step_time_curve(
         "people's step time at 1.2 m/s",
         &[lo, lo, hi, hi],
         &[0.0, ymax, ymax, 0.0],
-        metab_reproduce::plot::Style::Dashed,
+        Style::Dashed,
     )
     .size(640.0, 420.0);
-    let fig = metab_reproduce::plot::Figure::new("Cost of transport vs step time", 1).plot(plot);
+    let fig = Figure::new("Cost of transport vs step time", 1).plot(plot);
     let section = Section {
         id: "walk-step-time".into(),
         title: "Walking: cost of transport against prescribed step time".into(),
