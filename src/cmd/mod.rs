@@ -14,5 +14,7 @@ pub mod search;
 /// `metab walk sweep` and its hidden task command.
 pub mod sweep;
 pub mod walk;
+/// The arguments `optimise`, `search`, `sweep` and `walk` share.
+pub mod walk_args;
 /// The run log of a walking simulation (used by walk, replay, plot and reproduce).
 pub mod walk_log;

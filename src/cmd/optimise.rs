@@ -21,6 +21,7 @@ use metab_optimise::driver::{
 use metab_optimise::{WalkProblem, WalkSettings};
 
 use super::optimiser_log::{optimiser_metadata, OptimiserLog};
+use super::walk_args::{model_files, read_settings, EXIT_INTERRUPTED};
 use super::walk_log::{simulate_and_log, ModelSource};
 
 /// Arguments of `metab walk optimise`.
@@ -190,10 +191,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             };
         }
         if let Some(path) = &a.settings {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("--settings: reading {}", path.display()))?;
-            let mut settings: WalkSettings = serde_json::from_str(&text)
-                .with_context(|| format!("--settings: parsing {}", path.display()))?;
+            let mut settings = read_settings(Some(path))?;
             if let Some(v) = a.speed {
                 settings.target_speed_m_per_s = v;
             }
@@ -398,36 +396,6 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(EXIT_INTERRUPTED));
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Exit code of a run stopped by SIGINT/SIGTERM (checkpoint and best-so-far saved): 130,
-/// the shell's code for SIGINT.
-pub const EXIT_INTERRUPTED: u8 = 130;
-
-/// The model files of a new run: absolute paths and their SHA-256 (also `walk sweep`).
-pub(crate) fn model_files(
-    mjcf: Option<&std::path::Path>,
-    muscles: Option<&std::path::Path>,
-) -> anyhow::Result<ModelFiles> {
-    let absolute = |flag: &str, p: &std::path::Path| {
-        std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
-    };
-    let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
-    let muscles = super::walk::muscles_file(muscles)
-        .map(|p| absolute("--muscles", &p))
-        .transpose()?;
-    let source = ModelSource {
-        model_path: mjcf.clone(),
-        muscles_path: muscles.clone(),
-        timestep_s: None,
-    };
-    let (mjcf_sha, muscles_sha) = source.hashes()?;
-    Ok(ModelFiles {
-        mjcf: Some(mjcf),
-        muscles,
-        mjcf_sha256: Some(mjcf_sha),
-        muscles_sha256: Some(muscles_sha),
-    })
 }
 
 /// Where a run's model comes from (older runs without model files: the shipped model).

@@ -13,8 +13,8 @@ use metab_optimise::driver::{Budget, ProgressLine, ProgressSink, RunSpec, Solver
 use metab_optimise::staged::{
     run_staged, stage_dir, StageEvent, StagedSpec, StepTimeRule, DEFAULT_FREE_BUDGET,
 };
-use metab_optimise::WalkSettings;
 
+use super::walk_args::{parse_budgets, step_time_rule, StagedModelArgs, EXIT_INTERRUPTED};
 use super::walk_log::{simulate_and_log, ModelSource};
 
 /// Arguments of `metab walk search`.
@@ -55,17 +55,8 @@ pub struct SearchArgs {
     /// (budget B4, default 80000).
     #[arg(long)]
     free: bool,
-    /// Muscle parameters: a named set (`shipped`, `calibrated`) or a file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "calibrated")]
-    muscles: PathBuf,
-    /// MJCF model [default: models/gait2d-re99.xml, the shipped gait's body: gait2d with
-    /// Riener & Edrich (1999)'s passive joint moments].
-    #[arg(long, value_name = "FILE")]
-    model: Option<PathBuf>,
-    /// Problem settings shared by every stage (as `walk optimise --settings`); each stage
-    /// replaces the objective and the step duration range, --speed the target speed.
-    #[arg(long, value_name = "FILE")]
-    settings: Option<PathBuf>,
+    #[command(flatten)]
+    model: StagedModelArgs,
     /// Output folder: staged.json, stage1/ … (each a `walk optimise` folder), and at the
     /// end summary.json, best.json (the last stage's) and best.mcap. Run the same command
     /// again to continue an interrupted search.
@@ -74,76 +65,6 @@ pub struct SearchArgs {
     /// Worker threads for the parallel evaluations [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
-}
-
-/// Parses `--budgets`: `n` comma-separated whole evaluation counts, or `n + 1` when the
-/// last is optional (`None` then).
-pub(crate) fn parse_budgets(text: &str, free: bool) -> anyhow::Result<([u64; 3], Option<u64>)> {
-    let v: Vec<u64> = text
-        .split(',')
-        .map(|b| {
-            b.trim()
-                .parse::<u64>()
-                .ok()
-                .filter(|&n| n > 0)
-                .with_context(|| format!("--budgets: {b:?} is not a positive whole number"))
-        })
-        .collect::<anyhow::Result<_>>()?;
-    match (v.as_slice(), free) {
-        ([a, b, c], _) => Ok(([*a, *b, *c], None)),
-        ([a, b, c, d], true) => Ok(([*a, *b, *c], Some(*d))),
-        ([_, _, _, _], false) => {
-            anyhow::bail!("--budgets: a fourth budget is for stage 4, which needs --free")
-        }
-        _ => anyhow::bail!(
-            "--budgets takes three evaluation counts (four with --free), e.g. 40000,30000,90000"
-        ),
-    }
-}
-
-/// The step-time rule of `--cadence` / `--step-time` (`default` when neither is given).
-pub(crate) fn step_time_rule(
-    cadence: Option<&str>,
-    step_time: Option<f64>,
-    default: StepTimeRule,
-) -> anyhow::Result<StepTimeRule> {
-    match (cadence, step_time) {
-        (Some(_), Some(_)) => anyhow::bail!("--cadence and --step-time exclude each other"),
-        (Some("human"), None) => Ok(StepTimeRule::Human),
-        (Some(c), None) => anyhow::bail!("--cadence {c:?}: the only relation is `human`"),
-        (None, Some(t)) => {
-            metab_optimise::staged::check_step_time(t).context("--step-time")?;
-            Ok(StepTimeRule::Fixed(t))
-        }
-        (None, None) => Ok(default),
-    }
-}
-
-/// The model files of a staged search (`walk search`, each `walk sweep` task): `--model`,
-/// else the shipped gait's body ([`metab_gait::body_models::shipped_gait_body`]), with
-/// `--muscles`.
-pub(crate) fn search_model_files(
-    model: Option<&std::path::Path>,
-    muscles: &std::path::Path,
-) -> anyhow::Result<metab_optimise::driver::ModelFiles> {
-    let body = match model {
-        Some(m) => m.to_path_buf(),
-        None => metab_gait::body_models::shipped_gait_body()?,
-    };
-    super::optimise::model_files(Some(&body), Some(muscles))
-}
-
-/// The settings file shared by every stage (defaults without one).
-pub(crate) fn read_settings(path: Option<&std::path::Path>) -> anyhow::Result<WalkSettings> {
-    match path {
-        None => Ok(WalkSettings::default()),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("--settings: reading {}", p.display()))?;
-            serde_json::from_str(&text)
-                .with_context(|| format!("--settings: parsing {}", p.display()))
-        }
-    }
 }
 
 /// Progress of one stage on stderr: a line every 50 generations.
@@ -181,9 +102,9 @@ pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
     )?;
     let t = rule.step_time_s(a.speed)?;
     let mut base = RunSpec::new(a.speed, SolverKind::Cmaes, Budget::Evaluations(1), a.seed);
-    base.settings = read_settings(a.settings.as_deref())?;
+    base.settings = a.model.settings()?;
     base.settings.target_speed_m_per_s = a.speed;
-    base.model = search_model_files(a.model.as_deref(), &a.muscles)?;
+    base.model = a.model.model_files()?;
     base.command = std::env::args().collect::<Vec<_>>().join(" ");
     let mut spec = StagedSpec::walk(base, t, budgets)?;
     if a.free {
@@ -231,7 +152,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
             "interrupted: run the same command again to continue ({} keeps every checkpoint)",
             a.out.display()
         );
-        return Ok(ExitCode::from(super::optimise::EXIT_INTERRUPTED));
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
     };
     let best = StepParams::from_path(&summary.best_file)?;
     simulate_and_log(

@@ -16,6 +16,8 @@ use clap::{Args, ValueEnum};
 use metab_optimise::driver::{Budget, RunSpec, SolverKind};
 use metab_optimise::staged::StepTimeRule;
 use metab_sweep::files::{holder, FolderLock};
+
+use super::walk_args::{parse_budgets, step_time_rule, StagedModelArgs};
 use metab_sweep::gather::SweepReport;
 use metab_sweep::local::{run_local, LocalEvent};
 use metab_sweep::slurm::{self, SlurmOptions, EXIT_BUSY};
@@ -69,20 +71,11 @@ pub struct SweepArgs {
     /// wait for their neighbour (local backend only); `off`: independent tasks.
     #[arg(long, value_name = "off|neighbour", default_value = "off")]
     warm_start: String,
-    /// Problem settings of every task (as `walk optimise --settings`); each task replaces
-    /// the target speed, and each stage the objective and step duration range.
-    #[arg(long, value_name = "FILE")]
-    settings: Option<PathBuf>,
     /// Population size of each task (CMA-ES λ) [default: 4 + ⌊3 ln n⌋, even].
     #[arg(long)]
     popsize: Option<usize>,
-    /// MJCF model [default: models/gait2d-re99.xml, the shipped gait's body (as `walk
-    /// search`)].
-    #[arg(long, value_name = "FILE")]
-    model: Option<PathBuf>,
-    /// Muscle parameters: a named set or a file (as `walk optimise --muscles`).
-    #[arg(long, value_name = "NAME|FILE", default_value = "calibrated")]
-    muscles: PathBuf,
+    #[command(flatten)]
+    model: StagedModelArgs,
     /// Sweep folder: plan.json, tasks/task-K/, sweep.json, cot-vs-speed.svg, best/.
     /// Re-running the same sweep skips finished tasks and resumes checkpointed ones.
     #[arg(long, value_name = "DIR", required_unless_present = "status")]
@@ -180,9 +173,9 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     let out = a.out.clone().context("--out is required")?;
     let speeds = parse_speeds(a.speeds.as_deref().unwrap_or_default())?;
-    let (budgets, _) = super::search::parse_budgets(&a.budgets, false)?;
+    let (budgets, _) = parse_budgets(&a.budgets, false)?;
     let rule =
-        super::search::step_time_rule(a.cadence.as_deref(), a.step_time, StepTimeRule::Human)?;
+        step_time_rule(a.cadence.as_deref(), a.step_time, StepTimeRule::Human)?;
     let warm: WarmStart = a.warm_start.parse()?;
     anyhow::ensure!(
         !(warm == WarmStart::Neighbour && a.backend == Backend::Slurm),
@@ -213,9 +206,9 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
         anyhow::ensure!(t >= 1, "--threads must be at least 1");
     }
     let mut base = RunSpec::new(1.0, SolverKind::Cmaes, Budget::Evaluations(1), 1);
-    base.settings = super::search::read_settings(a.settings.as_deref())?;
+    base.settings = a.model.settings()?;
     base.popsize = a.popsize;
-    base.model = super::search::search_model_files(a.model.as_deref(), &a.muscles)?;
+    base.model = a.model.model_files()?;
     let plan = SweepPlan::new(speeds, seeds, base, rule, budgets, warm)?;
     let _lock = FolderLock::acquire(&out, SWEEP_LOCK, &holder("metab walk sweep"))?;
     let tasks = prepare(&out, &plan)?;

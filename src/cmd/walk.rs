@@ -9,10 +9,11 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use metab_gait::calibration::{calibration_report, format_report, format_table};
 use metab_gait::metrics::{gait_metrics, GaitMetrics};
-use metab_gait::muscle_sets::MuscleSource;
 use metab_gait::params::RecordOptions;
 use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
 use serde::Serialize;
+
+use super::walk_args::{muscle_source, muscles_file};
 
 /// The planar 9-DOF, 16-muscle walking model.
 #[derive(Debug, Args)]
@@ -100,21 +101,6 @@ pub fn run(args: WalkArgs) -> anyhow::Result<ExitCode> {
         WalkCommand::Sweep(a) => super::sweep::run(*a),
         WalkCommand::SweepTask(a) => super::sweep::run_task_command(a),
     }
-}
-
-/// What a `--muscles NAME|FILE` argument means (`None`: the shipped set).
-pub(crate) fn muscle_source(arg: Option<&std::path::Path>) -> MuscleSource {
-    match arg {
-        None => MuscleSource::Named(Default::default()),
-        Some(p) => p
-            .to_str()
-            .map_or_else(|| MuscleSource::File(p.to_path_buf()), MuscleSource::parse),
-    }
-}
-
-/// The muscle file of a `--muscles NAME|FILE` argument (`None`: the shipped set, built in).
-pub(crate) fn muscles_file(arg: Option<&std::path::Path>) -> Option<PathBuf> {
-    muscle_source(arg).file()
 }
 
 fn load_model(a: &ModelArgs, timestep: Option<f64>) -> anyhow::Result<(GaitModel, PathBuf)> {
