@@ -4,8 +4,6 @@ pub mod energy;
 pub mod knee;
 pub mod mujoco_muscles;
 pub mod optimise;
-/// The /optimiser channel of a walking optimisation's run log.
-pub mod optimiser_log;
 pub mod plot;
 pub mod replay;
 pub mod reproduce;

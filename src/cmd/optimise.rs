@@ -18,11 +18,11 @@ use metab_optimise::driver::{
     run_search_locked, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink,
     RunLock, RunSpec, SolverKind,
 };
-use metab_optimise::{WalkProblem, WalkSettings};
+use metab_optimise::WalkProblem;
 
-use super::optimiser_log::{optimiser_metadata, OptimiserLog};
 use super::walk_args::{model_files, read_settings, EXIT_INTERRUPTED};
-use super::walk_log::{simulate_and_log, ModelSource};
+use super::walk_log::optimiser::{optimiser_metadata, OptimiserLog};
+use super::walk_log::{git_commit, simulate_and_log, ModelSource};
 
 /// Arguments of `metab walk optimise`.
 #[derive(Debug, Args)]
@@ -292,6 +292,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
             start,
             &source,
             model.timestep(),
+            git_commit(),
         )?,
     )?;
     let sink = log.sink(Bar {

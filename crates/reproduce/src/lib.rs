@@ -51,6 +51,19 @@ pub mod plot;
 pub mod report;
 pub mod walk;
 
+/// The Rust blocks of the README and of the guide (`docs/`), run as this crate's doctests
+/// (`cargo test -p metab-reproduce --doc`); the other blocks are checked by the root
+/// package's `tests/docs.rs`.
+#[cfg(doctest)]
+mod guide {
+    #[doc = include_str!("../../../README.md")]
+    struct Readme;
+    #[doc = include_str!("../../../docs/energy-models.md")]
+    struct EnergyModels;
+    #[doc = include_str!("../../../docs/reproducing-the-paper.md")]
+    struct ReproducingThePaper;
+}
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

@@ -52,6 +52,9 @@ pub enum WalkLogError {
     /// The run-log layer (writing records, hashing files).
     #[error(transparent)]
     RunLog(#[from] RunLogError),
+    /// The optimiser log was finished twice, or stopped at a write error.
+    #[error("{0}")]
+    Optimiser(String),
     /// Serialising the configuration.
     #[error("serialising the walking configuration: {0}")]
     Json(#[from] serde_json::Error),

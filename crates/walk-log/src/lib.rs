@@ -49,6 +49,7 @@ use metab_runlog::{
 use serde::{Deserialize, Serialize};
 
 mod error;
+pub mod optimiser;
 pub use error::WalkLogError;
 
 /// Results of this crate.

@@ -2,7 +2,7 @@
 //! search's progress sink writes to, one record per generation, each flushed to disk so a
 //! killed search keeps every finished generation.
 //!
-//! How `metab walk optimise` uses it (src/cmd/optimise.rs):
+//! How `metab walk optimise` uses it:
 //! ```text
 //! let log = OptimiserLog::create(&out.join("optimise.mcap"), &optimiser_metadata(..)?)?;
 //! let summary = run_search(model, spec, &inv, log.sink(bar));   // instead of `bar`
@@ -10,16 +10,15 @@
 //! ```
 //! A resumed search cannot append to a finished MCAP file: give it a new log (e.g.
 //! `optimise-resumed-GEN.mcap`). The best step is logged like any simulation, with
-//! [`super::walk_log::simulate_and_log`], so `metab replay` re-checks it.
+//! [`crate::simulate_and_log`], so `metab replay` re-checks it.
 
 use std::path::Path;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use anyhow::Context;
 use metab_optimise::driver::{ProgressLine, ProgressSink};
 use metab_runlog::{OptimiserProgress, RunLogWriter, RunMetadata, Sampling, WriteSummary};
 
-use super::walk_log::{self, ModelSource};
+use crate::{ModelSource, WalkLogError};
 
 /// `config.kind` of an optimiser log.
 pub const KIND: &str = "walk optimise";
@@ -40,10 +39,12 @@ impl OptimiserLog {
     /// Starts the log at `path`.
     ///
     /// # Errors
-    /// An unwritable path.
-    pub fn create(path: &Path, meta: &RunMetadata) -> anyhow::Result<Self> {
-        let writer = RunLogWriter::create(path, meta)
-            .with_context(|| format!("cannot start the run log {}", path.display()))?;
+    /// [`WalkLogError::Start`]: an unwritable path.
+    pub fn create(path: &Path, meta: &RunMetadata) -> Result<Self, WalkLogError> {
+        let writer = RunLogWriter::create(path, meta).map_err(|source| WalkLogError::Start {
+            path: path.to_owned(),
+            source,
+        })?;
         Ok(OptimiserLog {
             shared: Arc::new(Mutex::new(Shared {
                 writer: Some(writer),
@@ -79,18 +80,18 @@ impl OptimiserLog {
     /// Finishes the file (renames the `.partial` onto the log's path).
     ///
     /// # Errors
-    /// A write error during the search, a second `finish`, or a failure to finish.
-    pub fn finish(&self) -> anyhow::Result<WriteSummary> {
+    /// [`WalkLogError::Optimiser`]: a write error during the search or a second `finish`;
+    /// [`WalkLogError::RunLog`]: a failure to finish.
+    pub fn finish(&self) -> Result<WriteSummary, WalkLogError> {
         let mut s = self.shared.lock().unwrap_or_else(PoisonError::into_inner);
-        let writer = s
-            .writer
-            .take()
-            .context("the optimiser log is already finished")?;
+        let writer = s.writer.take().ok_or_else(|| {
+            WalkLogError::Optimiser("the optimiser log is already finished".into())
+        })?;
         if let Some(e) = s.error.take() {
-            anyhow::bail!(
+            return Err(WalkLogError::Optimiser(format!(
                 "the optimiser log {} stopped at a write error: {e}",
                 writer.path().display()
-            );
+            )));
         }
         Ok(writer.finish()?)
     }
@@ -131,7 +132,8 @@ impl<S: ProgressSink> ProgressSink for OptimiserSink<S> {
 }
 
 /// The metadata of an optimiser log: `config` = `{"kind": "walk optimise", "spec": spec}`,
-/// `params` = the start vector (unit box), the seed, the model and its hash.
+/// `params` = the start vector (unit box), the seed, the model and its hash; the command
+/// line is this process's, `git_commit` the commit to record.
 ///
 /// # Errors
 /// Unreadable model files.
@@ -141,7 +143,8 @@ pub fn optimiser_metadata(
     start: Vec<f64>,
     source: &ModelSource,
     timestep_s: f64,
-) -> anyhow::Result<RunMetadata> {
+    git_commit: Option<String>,
+) -> Result<RunMetadata, WalkLogError> {
     let (model_sha, muscles_sha) = source.hashes()?;
     Ok(RunMetadata {
         command_line: std::env::args_os()
@@ -157,7 +160,7 @@ pub fn optimiser_metadata(
         params: start,
         seed: Some(seed),
         crate_version: env!("CARGO_PKG_VERSION").into(),
-        git_commit: walk_log::git_commit(),
+        git_commit,
         sampling: Sampling::every_step(timestep_s),
     })
 }
@@ -185,6 +188,7 @@ mod tests {
             vec![0.5; 3],
             &ModelSource::shipped(),
             0.002,
+            None,
         )
         .unwrap();
         let log = OptimiserLog::create(&path, &meta).unwrap();
