@@ -135,7 +135,11 @@ fn anchors(md: &str) -> BTreeSet<String> {
         }
         let a = anchor(&line[hashes..]);
         let n = seen.entry(a.clone()).or_insert(0);
-        out.insert(if *n == 0 { a.clone() } else { format!("{a}-{n}") });
+        out.insert(if *n == 0 {
+            a.clone()
+        } else {
+            format!("{a}-{n}")
+        });
         *n += 1;
     }
     out
@@ -151,7 +155,11 @@ fn links(md: &str) -> Vec<(usize, String)> {
         while let Some(i) = rest.find("](") {
             let after = &rest[i + 2..];
             let Some(end) = after.find(')') else { break };
-            let target = after[..end].split_whitespace().next().unwrap_or("").to_owned();
+            let target = after[..end]
+                .split_whitespace()
+                .next()
+                .unwrap_or("")
+                .to_owned();
             out.push((n, target));
             rest = &after[end..];
         }
@@ -181,7 +189,11 @@ fn every_link_names_a_file_and_heading_that_exist() {
             };
             let full = root().join(&path);
             if !full.exists() {
-                broken.push(format!("{}:{line}: {target}: no file {}", page.display(), path.display()));
+                broken.push(format!(
+                    "{}:{line}: {target}: no file {}",
+                    page.display(),
+                    path.display()
+                ));
                 continue;
             }
             if let Some(h) = heading {
@@ -197,7 +209,10 @@ fn every_link_names_a_file_and_heading_that_exist() {
         }
     }
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
-    assert!(checked > 30, "only {checked} links found: is the parser broken?");
+    assert!(
+        checked > 30,
+        "only {checked} links found: is the parser broken?"
+    );
 }
 
 #[test]
@@ -205,11 +220,20 @@ fn the_link_checker_finds_a_missing_file_and_a_missing_heading() {
     let md = "# Top: the `page`\n\nSee [a](other.md#x), [b](#top-the-page) and `[c](no)`.\n\n```sh\n[d](no)\n```\n## Top: the `page`\n";
     assert_eq!(
         links(md),
-        vec![(3, "other.md#x".to_owned()), (3, "#top-the-page".to_owned())]
+        vec![
+            (3, "other.md#x".to_owned()),
+            (3, "#top-the-page".to_owned())
+        ]
     );
     let a = anchors(md);
-    assert!(a.contains("top-the-page") && a.contains("top-the-page-1"), "{a:?}");
-    assert_eq!(anchor("2026-12-13: ACT_min 0.01 → 1e-4"), "2026-12-13-act_min-001--1e-4");
+    assert!(
+        a.contains("top-the-page") && a.contains("top-the-page-1"),
+        "{a:?}"
+    );
+    assert_eq!(
+        anchor("2026-12-13: ACT_min 0.01 → 1e-4"),
+        "2026-12-13-act_min-001--1e-4"
+    );
 }
 
 #[test]
@@ -256,10 +280,13 @@ fn scratch(page: &Path) -> PathBuf {
 
 #[test]
 fn the_runnable_shell_blocks_of_the_readme_and_the_guide_succeed() {
-    let bin = Path::new(env!("CARGO_BIN_EXE_metab")).parent().unwrap().to_path_buf();
-    let path = std::env::join_paths(
-        std::iter::once(bin).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
-    )
+    let bin = Path::new(env!("CARGO_BIN_EXE_metab"))
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let path = std::env::join_paths(std::iter::once(bin).chain(std::env::split_paths(
+        &std::env::var_os("PATH").unwrap_or_default(),
+    )))
     .unwrap();
     let mut ran = 0;
     let mut failed = Vec::new();

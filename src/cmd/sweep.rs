@@ -174,8 +174,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let out = a.out.clone().context("--out is required")?;
     let speeds = parse_speeds(a.speeds.as_deref().unwrap_or_default())?;
     let (budgets, _) = parse_budgets(&a.budgets, false)?;
-    let rule =
-        step_time_rule(a.cadence.as_deref(), a.step_time, StepTimeRule::Human)?;
+    let rule = step_time_rule(a.cadence.as_deref(), a.step_time, StepTimeRule::Human)?;
     let warm: WarmStart = a.warm_start.parse()?;
     anyhow::ensure!(
         !(warm == WarmStart::Neighbour && a.backend == Backend::Slurm),

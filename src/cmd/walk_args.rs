@@ -81,8 +81,9 @@ pub fn muscles_file(arg: Option<&Path>) -> Option<PathBuf> {
 /// # Errors
 /// A file that does not exist or cannot be hashed.
 pub fn model_files(mjcf: Option<&Path>, muscles: Option<&Path>) -> anyhow::Result<ModelFiles> {
-    let absolute =
-        |flag: &str, p: &Path| std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()));
+    let absolute = |flag: &str, p: &Path| {
+        std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
+    };
     let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
     let muscles = muscles_file(muscles)
         .map(|p| absolute("--muscles", &p))

@@ -55,7 +55,11 @@ fn compile_and_run(code: &str, tag: &str) -> String {
     );
     let out = Command::new(&exe).output().expect("the example runs");
     let _ = std::fs::remove_file(&exe);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 

@@ -317,12 +317,11 @@ impl FullReport {
             })?;
             Ok(path)
         };
-        let json = serde_json::to_string_pretty(&self.json()?).map_err(|e| {
-            ReproduceError::Data {
+        let json =
+            serde_json::to_string_pretty(&self.json()?).map_err(|e| ReproduceError::Data {
                 path: dir.join("reproduce.json"),
                 message: e.to_string(),
-            }
-        })? + "\n";
+            })? + "\n";
         let mut written = vec![
             write_text("report.md", self.markdown())?,
             write_text("reproduce.json", json)?,

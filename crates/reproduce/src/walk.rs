@@ -28,8 +28,10 @@ pub const SHIPPED_GAIT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../model
 
 /// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
 /// written by `crates/optimise/examples/step_time_curve.rs`).
-pub const STEP_TIME_CURVE: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/step-time-curve.json");
+pub const STEP_TIME_CURVE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../models/step-time-curve.json"
+);
 
 /// The shipped speed sweep folder (`metab walk sweep --out DIR`).
 pub const SHIPPED_SWEEP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/sweep-1");
@@ -144,7 +146,8 @@ pub fn walking_step(
         None => muscles_file(params.muscles.as_deref()),
     };
     // and its own body (`model` in the file: a file of models/)
-    let model_path = metab_gait::body_models::step_body(params.model.as_deref()).map_err(walk_err)?;
+    let model_path =
+        metab_gait::body_models::step_body(params.model.as_deref()).map_err(walk_err)?;
     let source = ModelSource {
         model_path,
         muscles_path,
