@@ -3,6 +3,10 @@
 //! The CLI only parses arguments, reports progress and prints; the physics lives in the
 //! library crates under `crates/`.
 
+// The doc comments of the clap arguments are the CLI's help text, written for a
+// terminal (`<muscle>`, `[default: …]`), not for rustdoc.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};

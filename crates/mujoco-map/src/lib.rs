@@ -34,6 +34,29 @@
 //! 3.x gives no force.
 //!
 //! The mass, when not given, is UMB03's `m = F0/σ·ρ·L0` (Eqs. 5–6) with LCEOPT = L0.
+//!
+//! ```
+//! use metab_energy::EnergyOptions;
+//! use metab_mujoco_map::{
+//!     ActuatorEntry, ActuatorParams, CurveVersion, Defaults, EntryMass, MappedMuscle,
+//!     MuscleSample, VmaxBasis,
+//! };
+//!
+//! // A default MuJoCo <muscle> (range 0.75-1.05, force 200 N, vmax 1.5) over 0.03 m.
+//! let prm = [0.75, 1.05, 200.0, 1.0, 0.5, 1.6, 1.5, 1.3, 1.2, 0.0];
+//! let params = ActuatorParams { gainprm: prm, biasprm: prm, lengthrange: [0.1, 0.13], acc0: 10.0 };
+//! let entry = ActuatorEntry { ft_percent: 40.0, mass: EntryMass::Kg(0.1) };
+//! let m = MappedMuscle::new(&params, Some(&entry), &Defaults::default(),
+//!     &EnergyOptions::default(), VmaxBasis::MuscleModel, CurveVersion::Mujoco3)?;
+//! assert!((m.l0 - 0.1).abs() < 1e-12); // L0 = 0.03 m / (1.05 - 0.75)
+//!
+//! // One step of mjData: ctrl, act, actuator_length (optimal), velocity, force.
+//! let mut s = MuscleSample::default();
+//! m.sample_into(1.0, 1.0, m.actuator_length_at(1.0), 0.0, -200.0, &mut s)
+//!     .expect("finite inputs");
+//! assert!(s.power_w > 0.0 && s.state.fiso > 0.99);
+//! # Ok::<(), metab_mujoco_map::MapError>(())
+//! ```
 
 #![warn(missing_docs)]
 

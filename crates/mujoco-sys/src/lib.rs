@@ -17,6 +17,11 @@
 //! directory (see `build.rs`).
 //!
 //! Everything here is `unsafe` to call; use the `mujoco22` crate instead.
+//!
+//! ```
+//! // The one call that needs no model: the library's version.
+//! assert_eq!(unsafe { mujoco22_sys::mj_version() }, 222);
+//! ```
 
 #![allow(non_upper_case_globals, non_camel_case_types, non_snake_case)]
 #![allow(clippy::all)]

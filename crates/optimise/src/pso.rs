@@ -15,7 +15,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use crate::bounds::BoxTransform;
 use crate::error::OptimiseError;
 
-/// The argmin PSO solver type used here (Vec<f64> params, f64 costs, seeded RNG).
+/// The argmin PSO solver type used here (`Vec<f64>` params, `f64` costs, seeded RNG).
 pub type Pso = ParticleSwarm<Vec<f64>, f64, Xoshiro256PlusPlus>;
 /// A particle of [`Pso`].
 pub type PsoParticle = Particle<Vec<f64>, f64>;

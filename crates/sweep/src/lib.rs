@@ -21,6 +21,14 @@
 //!
 //! Backends: [`local::run_local`] (this machine's cores) and [`slurm`] (one `sbatch
 //! --array`, each array task running `metab walk sweep-task DIR/tasks/task-K`).
+//!
+//! ```
+//! // The speeds of a sweep, as `--speeds` gives them (inclusive ranges or lists).
+//! let speeds = metab_sweep::parse_speeds("0.8:1.6:0.1")?;
+//! assert_eq!(speeds.len(), 9);
+//! assert_eq!(metab_sweep::parse_speeds("1.0,1.2")?, [1.0, 1.2]);
+//! # Ok::<(), metab_sweep::SweepError>(())
+//! ```
 
 pub mod error;
 pub mod files;

@@ -30,6 +30,24 @@
 //! centre by its moment arm (anterior for a positive arm at hip and knee, as the signs of
 //! `models/gait2d.xml` say), from 12 cm up its first segment to 12 cm down its last one
 //! (ankle muscles end at the heel when they plantarflex, mid-foot when they dorsiflex).
+//!
+//! ```
+//! use metab_gait::{SimOptions, StepParams};
+//! use metab_walk_log::{simulate_and_log, ModelSource};
+//!
+//! // One step of the example excitations on the default model, logged and read back.
+//! let step = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/walk-example.json");
+//! let source = ModelSource::shipped();
+//! let model = source.load()?;
+//! let params = StepParams::from_path(step)?;
+//! let path = std::env::temp_dir().join(format!("walk-log-doc-{}.mcap", std::process::id()));
+//! let (outcome, written) = simulate_and_log(&path, &source, &model, &params,
+//!     &SimOptions::default(), Some(step.as_ref()), None)?;
+//! let log = metab_runlog::RunLog::open(&written.path)?;
+//! assert!(log.recovery.complete && outcome.duration_s > 0.0);
+//! std::fs::remove_file(&path)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::path::{Path, PathBuf};
 
@@ -160,10 +178,10 @@ impl ModelSource {
     }
 }
 
-/// A [`Sampling`] with the checks of [`LogArgs::sampling`].
+/// A [`Sampling`] with the checks of the CLI's `--log-every` / `--viz-every`.
 ///
 /// # Errors
-/// As [`LogArgs::sampling`].
+/// [`WalkLogError::Sampling`]: zero, or a `viz_every` that is not a multiple of `every`.
 pub fn sampling(timestep_s: f64, every: u32, viz_every: Option<u32>) -> Result<Sampling> {
     if every == 0 {
         return Err(WalkLogError::Sampling(
