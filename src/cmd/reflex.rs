@@ -70,6 +70,11 @@ struct OptimiseArgs {
     /// initial state, models/walk-1.2.json, on its body and muscles).
     #[arg(long, value_name = "FILE")]
     start: Option<PathBuf>,
+    /// Weight of the optional Winter-shape term, per degree of RMS difference of the
+    /// stride-averaged angles from Winter's over the percent of the stride (no time scale:
+    /// the step time stays free). Default 0 (off).
+    #[arg(long, value_name = "W", default_value_t = 0.0)]
+    winter_shape: f64,
     /// Keep the initial pose fixed (optimise the reflexes only).
     #[arg(long)]
     no_pose: bool,
@@ -173,6 +178,11 @@ fn run_optimise(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         let mut settings = ReflexSettings::new(goal, a.duration);
         settings.pushes = a.pushes.clone();
         settings.pose = !a.no_pose;
+        anyhow::ensure!(
+            a.winter_shape >= 0.0 && a.winter_shape.is_finite(),
+            "--winter-shape must be a finite weight ≥ 0"
+        );
+        settings.weights.winter_shape = a.winter_shape;
         anyhow::ensure!(a.evals > 0, "--evals must be at least 1");
         Some(ReflexRunSpec {
             settings,
@@ -228,8 +238,8 @@ fn run_optimise(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         }
     );
     println!(
-        "  best cost {:.4} = fall {:.3} + speed {:.3} + CoT {:.3} + GRF {:.3} + joint limits {:.3}",
-        t.total, t.fall, t.speed, t.cost_of_transport, t.grf, t.joint_limit
+        "  best cost {:.4} = fall {:.3} + speed {:.3} + CoT {:.3} + GRF {:.3} + joint limits {:.3} + Winter shape {:.3}",
+        t.total, t.fall, t.speed, t.cost_of_transport, t.grf, t.joint_limit, t.winter_shape
     );
     match s.best.fell_at_s {
         Some(f) => println!("  fell at {f:.2} s after {} steps", s.best.steps),

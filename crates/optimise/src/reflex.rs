@@ -84,6 +84,11 @@ impl ReflexSettings {
         WalkOptions {
             duration_s: self.duration_s,
             pushes: self.pushes.clone(),
+            // the Winter-shape term needs the angles (every 2nd step is enough)
+            record: (self.weights.winter_shape > 0.0).then_some(metab_gait::params::RecordOptions {
+                every: 2,
+                detail: false,
+            }),
             ..WalkOptions::default()
         }
     }
@@ -274,6 +279,7 @@ impl ReflexProblem {
                     cost_of_transport: 0.0,
                     grf: 0.0,
                     joint_limit: 0.0,
+                    winter_shape: 0.0,
                     total: 2.0 * self.settings.weights.fall,
                     window: None,
                 },
@@ -295,6 +301,7 @@ impl ReflexProblem {
                     cost_of_transport: 0.0,
                     grf: 0.0,
                     joint_limit: 0.0,
+                    winter_shape: 0.0,
                     total: 2.0 * self.settings.weights.fall,
                     window: None,
                 },
