@@ -34,6 +34,26 @@ enum ReflexCommand {
     Optimise(OptimiseArgs),
     /// Walk a controller and report speed, cost, step times, gait and pushes.
     Simulate(SimulateArgs),
+    /// Push test: ±IMPULSE on the trunk at heel strike, mid-stance, push-off and
+    /// mid-swing of the first right stride after --after, each walk going on 10 s after
+    /// its push; reports which were recovered.
+    PushTest(PushTestArgs),
+}
+
+#[derive(Debug, Args)]
+struct PushTestArgs {
+    /// Controller file.
+    #[arg(long, value_name = "FILE")]
+    controller: PathBuf,
+    /// Impulse, N·s (pushed forward and backward).
+    #[arg(long, value_name = "N·S", default_value_t = 10.0)]
+    impulse: f64,
+    /// The pushes land in the first right stride after this time, s.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    after: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -111,6 +131,7 @@ pub fn run(args: ReflexArgs) -> anyhow::Result<ExitCode> {
     match args.command {
         ReflexCommand::Optimise(a) => run_optimise(a),
         ReflexCommand::Simulate(a) => run_simulate(a),
+        ReflexCommand::PushTest(a) => run_push_test(a),
     }
 }
 
@@ -214,6 +235,15 @@ fn run_optimise(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         threads: a.threads,
         stop: None,
     };
+    // each invocation's command line, for the provenance of what ships
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let line = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(a.out.join("commands.txt"))
+        .with_context(|| format!("writing {}/commands.txt", a.out.display()))?;
+    writeln!(f, "{line}")?;
     let s = run_reflex_search(
         model,
         spec,
@@ -330,6 +360,47 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(g) = &r.gait {
         write!(out, "{g}")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_push_test(a: PushTestArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        a.impulse.is_finite() && a.impulse > 0.0,
+        "--impulse must be a positive number of N·s"
+    );
+    anyhow::ensure!(
+        a.after.is_finite() && a.after >= 0.0,
+        "--after must be a time ≥ 0"
+    );
+    let c = ReflexController::from_path(&a.controller)?;
+    let model = model_for(&c)?;
+    let trials = metab_reflex::report::push_test(&model, &c, a.impulse, a.after)?;
+    let mut out = std::io::stdout().lock();
+    if a.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&trials)?)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let ok = trials.iter().filter(|t| t.push.recovered == Some(true)).count();
+    writeln!(
+        out,
+        "walk reflex push-test: {} ±{} N·s: {ok} of {} recovered",
+        a.controller.display(),
+        a.impulse,
+        trials.len()
+    )?;
+    for t in &trials {
+        writeln!(
+            out,
+            "  {:<12} {:+6.1} N·s at {:6.3} s  {}",
+            t.phase,
+            t.push.impulse_ns,
+            t.push.t_s,
+            match t.fell_at_s {
+                Some(f) => format!("fell at {f:.2} s"),
+                None => "recovered".into(),
+            }
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -126,3 +126,87 @@ pub fn report(o: &WalkOutcome, pushes: &[Push]) -> Result<WalkReport, MetricsErr
         settle_s: o.settle_s,
     })
 }
+
+/// Where in the stride a push lands, % of the right stride after its heel strike.
+pub const PUSH_PHASES: [(&str, f64); 4] = [
+    ("heel strike", 0.0),
+    ("mid-stance", 30.0),
+    ("push-off", 50.0),
+    ("mid-swing", 80.0),
+];
+
+/// One push of a push test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushTrial {
+    /// Phase name ([`PUSH_PHASES`]).
+    pub phase: String,
+    /// The push and whether it was recovered.
+    pub push: PushOutcome,
+    /// When the walk fell, if it did.
+    pub fell_at_s: Option<f64>,
+}
+
+/// The times of the [`PUSH_PHASES`] in the first right stride that starts at or after
+/// `after_s` of an unpushed walk `o`, s (`None` if it has no such stride).
+pub fn push_times(o: &WalkOutcome, after_s: f64) -> Option<[f64; 4]> {
+    let (a, b) = *crate::gait::strides(o, after_s).first()?;
+    Some(PUSH_PHASES.map(|(_, pct)| a + pct / 100.0 * (b - a)))
+}
+
+/// Pushes of `impulse_ns` forward and backward at each of the [`PUSH_PHASES`] of the
+/// first right stride after `after_s`, each in its own walk that goes on
+/// [`RECOVERY_S`] after the push: eight walks.
+///
+/// # Errors
+/// [`crate::ReflexError`] if a walk cannot start, or [`crate::ReflexError::Invalid`] if the
+/// unpushed walk has no stride after `after_s`.
+pub fn push_test<P: metab_gait::physics::PhysicsModel>(
+    model: &metab_gait::GaitModel<P>,
+    c: &crate::ReflexController,
+    impulse_ns: f64,
+    after_s: f64,
+) -> Result<Vec<PushTrial>, crate::ReflexError> {
+    use crate::walk::{walk, WalkOptions};
+    let base = walk(
+        model,
+        c,
+        &WalkOptions {
+            duration_s: after_s + 3.0,
+            ..WalkOptions::default()
+        },
+    )?;
+    let times = push_times(&base, after_s).ok_or_else(|| {
+        crate::ReflexError::invalid(
+            "push test",
+            format!("the unpushed walk has no full right stride after {after_s} s"),
+        )
+    })?;
+    let mut trials = Vec::new();
+    for (k, (phase, _)) in PUSH_PHASES.iter().enumerate() {
+        for sign in [1.0, -1.0] {
+            let p = Push {
+                t_s: times[k],
+                impulse_ns: sign * impulse_ns,
+            };
+            let o = walk(
+                model,
+                c,
+                &WalkOptions {
+                    duration_s: p.t_s + RECOVERY_S,
+                    pushes: vec![p],
+                    ..WalkOptions::default()
+                },
+            )?;
+            trials.push(PushTrial {
+                phase: phase.to_string(),
+                push: PushOutcome {
+                    t_s: p.t_s,
+                    impulse_ns: p.impulse_ns,
+                    recovered: recovered(&o, &p),
+                },
+                fell_at_s: o.fell.as_ref().map(|f| f.t_s),
+            });
+        }
+    }
+    Ok(trials)
+}
