@@ -50,11 +50,12 @@
 
 pub mod config;
 mod ffi;
+pub mod sys;
 pub mod instance;
 mod position;
 
 pub use config::{Config, ConfigError, ATTRIBUTES};
-pub use ffi::{is_registered, register, FAST_PLUGIN_NAME, PLUGIN_NAME};
+pub use ffi::{is_registered, mujoco_release, register, FAST_PLUGIN_NAME, PLUGIN_NAME};
 pub use instance::{ActuatorView, Instance};
 
 #[cfg(feature = "python")]

@@ -26,7 +26,6 @@
 use std::ffi::c_int;
 
 use crate::instance::{Lanes, LANES};
-use mujoco_rs::mujoco_c as mj;
 
 /// MuJoCo's `mjMINVAL`.
 const MINVAL: f64 = 1e-15;
@@ -75,7 +74,7 @@ pub(crate) struct MuscleParams {
     p_b: f64,
     p_inv_b_1: f64,
     /// −force·fpmax of the bias parameters
-    p_neg_force_fpmax: f64,
+    pub(crate) p_neg_force_fpmax: f64,
 }
 
 impl MuscleParams {
@@ -114,7 +113,7 @@ impl MuscleParams {
     }
 
     /// `mju_muscleGain(len, vel, lengthrange, acc0, gainprm)`.
-    #[cfg(test)]
+    #[cfg(all(test, feature = "mujoco-3-17"))]
     fn gain(&self, len: f64, vel: f64) -> f64 {
         let l = self.g_range0 + (len - self.lr0) * self.inv_l0;
         self.neg_force
@@ -123,7 +122,7 @@ impl MuscleParams {
     }
 
     /// `mju_muscleBias(len, lengthrange, acc0, biasprm)`.
-    #[cfg(test)]
+    #[cfg(all(test, feature = "mujoco-3-17"))]
     fn bias(&self, len: f64) -> f64 {
         let l = self.p_range0 + (len - self.lr0) * self.p_inv_l0;
         muscle_bias(l, self.p_b, self.p_inv_b_1, self.p_neg_force_fpmax)
@@ -220,16 +219,16 @@ struct ForceGroup {
     group_bit: [c_int; LANES],
 }
 
-/// One muscle as [`read`] finds it.
-struct ReadMuscle {
-    params: MuscleParams,
-    lce_opt: f64,
-    force_lo: f64,
-    force_hi: f64,
-    out_adr: u32,
-    act_adr: u32,
-    ctrl_adr: u32,
-    group_bit: c_int,
+/// One muscle as the binding's glue reads it from `mjModel`.
+pub(crate) struct ReadMuscle {
+    pub(crate) params: MuscleParams,
+    pub(crate) lce_opt: f64,
+    pub(crate) force_lo: f64,
+    pub(crate) force_hi: f64,
+    pub(crate) out_adr: u32,
+    pub(crate) act_adr: u32,
+    pub(crate) ctrl_adr: u32,
+    pub(crate) group_bit: c_int,
 }
 
 impl ForceGroup {
@@ -282,29 +281,12 @@ pub(crate) struct FastModel {
     groups: Vec<ForceGroup>,
 }
 
-fn to_u32(i: c_int) -> u32 {
-    u32::try_from(i).unwrap_or(0)
-}
-
 impl FastModel {
-    /// Reads actuators `ids` (measured muscles, named `names` in the same order) of `m`.
-    ///
-    /// # Safety
-    /// `m` must be a valid compiled `mjModel` and every id `< nactuator`.
-    pub(crate) unsafe fn new(
-        m: *const mj::mjModel,
-        ids: &[usize],
-        names: &[String],
-    ) -> Result<FastModel, Refused> {
-        let muscles = ids
-            .iter()
-            .zip(names)
-            // SAFETY: as the caller promises.
-            .map(|(&i, name)| unsafe { read(m, i, name) })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(FastModel {
+    /// The measured muscles, in [`crate::Instance::measured_ids`] order.
+    pub(crate) fn new(muscles: &[ReadMuscle]) -> FastModel {
+        FastModel {
             groups: muscles.chunks(LANES).map(ForceGroup::new).collect(),
-        })
+        }
     }
 
     /// The energy model's states of the `n` muscles from the `first`-th (a multiple of
@@ -428,129 +410,18 @@ unsafe fn dot_sparse(
     }
 }
 
-/// Reads actuator `i` (a measured muscle named `name`) of `m`.
-///
-/// # Safety
-/// `m` must be a valid compiled `mjModel` and `i < nactuator`.
-unsafe fn read(m: *const mj::mjModel, i: usize, name: &str) -> Result<ReadMuscle, Refused> {
-    // SAFETY: as the caller promises: the per-actuator arrays have `nactuator` rows
-    // (gainprm/biasprm 10 wide, forcerange 2), the per-output ones (lengthrange 2,
-    // acc0 1) `nout` rows with `outadr < nout`, the tendon ones `ntendon` rows with
-    // `trnid[2i] < ntendon` for a tendon transmission.
-    unsafe {
-        let model = &*m;
-        let refuse = |problem| Refused {
-            actuator: name.to_string(),
-            problem,
-        };
-        if *model.actuator_actearly.add(i) {
-            return Err(refuse(
-                "has actearly=\"true\" (its force uses the next activation)",
-            ));
-        }
-        if *model.actuator_trntype.add(i) == mj::mjtTrn::mjTRN_TENDON as c_int {
-            let tendon = usize::try_from(*model.actuator_trnid.add(2 * i)).unwrap_or(0);
-            if *model.tendon_actfrclimited.add(tendon) {
-                return Err(refuse(
-                    "is on a tendon with actuatorfrcrange (the force is scaled by all \
-                     actuators on it)",
-                ));
-            }
-        }
-        let out_adr = to_u32(*model.actuator_outadr.add(i));
-        let prm = |p: *const f64| {
-            let mut a = [0.0; 9];
-            a.copy_from_slice(std::slice::from_raw_parts(p.add(i * 10), 9));
-            a
-        };
-        let lr =
-            std::slice::from_raw_parts(model.actuator_lengthrange.add(2 * out_adr as usize), 2);
-        let fr = std::slice::from_raw_parts(model.actuator_forcerange.add(2 * i), 2);
-        let limited = *model.actuator_forcelimited.add(i);
-        let group = *model.actuator_group.add(i);
-        let gain = prm(model.actuator_gainprm);
-        let muscle_bias = *model.actuator_biastype.add(i) == mj::mjtBias::mjBIAS_MUSCLE as c_int;
-        let mut params = MuscleParams::new(
-            [lr[0], lr[1]],
-            *model.actuator_acc0.add(out_adr as usize),
-            &gain,
-            &prm(model.actuator_biasprm),
-        );
-        if !muscle_bias {
-            params.p_neg_force_fpmax = 0.0;
-        }
-        let (force_lo, force_hi) = if limited {
-            (fr[0], fr[1])
-        } else {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        };
-        Ok(ReadMuscle {
-            params,
-            lce_opt: (lr[1] - lr[0]) / (gain[1] - gain[0]),
-            force_lo,
-            force_hi,
-            out_adr,
-            act_adr: to_u32(*model.actuator_actadr.add(i) + *model.actuator_actnum.add(i) - 1),
-            ctrl_adr: to_u32(*model.actuator_ctrladr.add(i)),
-            group_bit: if (0..=30).contains(&group) {
-                1 << group
-            } else {
-                0
-            },
-        })
-    }
-}
-
 /// The `mjData` arrays [`FastModel::states`] reads, and the model's
-/// `opt.disableactuator`, read once per step.
+/// `opt.disableactuator`, read once per step (by the binding's glue).
 pub(crate) struct StepData {
-    rownnz: *const c_int,
-    rowadr: *const c_int,
-    colind: *const c_int,
-    moment: *const f64,
-    qvel: *const f64,
-    length: *const f64,
-    act: *const f64,
-    ctrl: *const f64,
-    disableactuator: c_int,
-}
-
-impl StepData {
-    /// # Safety
-    /// `m` and `d` must be valid, and stay so (their arrays unmoved) while this is used.
-    pub(crate) unsafe fn new(m: *const mj::mjModel, d: *const mj::mjData) -> Self {
-        // SAFETY: as the caller promises.
-        unsafe {
-            let d = &*d;
-            StepData {
-                rownnz: d.moment_rownnz,
-                rowadr: d.moment_rowadr,
-                colind: d.moment_colind,
-                moment: d.actuator_moment,
-                qvel: d.qvel,
-                length: d.actuator_length,
-                act: d.act,
-                ctrl: d.ctrl,
-                disableactuator: (*m).opt.disableactuator,
-            }
-        }
-    }
-}
-
-/// Whether actuation is disabled (`mjDSBL_ACTUATION`): MuJoCo 3.17 then leaves
-/// `actuator_velocity` and `actuator_force` at 0.
-pub(crate) fn actuation_disabled(model: &mj::mjModel) -> bool {
-    model.opt.disableflags & mj::mjtDisableBit::mjDSBL_ACTUATION as c_int != 0
-}
-
-/// Whether sleeping is enabled (then a sleeping actuator's force is 0, which this
-/// variant does not reproduce).
-///
-/// # Safety
-/// `m` must be a valid `mjModel`.
-pub(crate) unsafe fn sleep_enabled(m: *const mj::mjModel) -> bool {
-    // SAFETY: as the caller promises.
-    unsafe { (*m).opt.enableflags & mj::mjtEnableBit::mjENBL_SLEEP as c_int != 0 }
+    pub(crate) rownnz: *const c_int,
+    pub(crate) rowadr: *const c_int,
+    pub(crate) colind: *const c_int,
+    pub(crate) moment: *const f64,
+    pub(crate) qvel: *const f64,
+    pub(crate) length: *const f64,
+    pub(crate) act: *const f64,
+    pub(crate) ctrl: *const f64,
+    pub(crate) disableactuator: c_int,
 }
 
 #[cfg(test)]
@@ -561,6 +432,7 @@ mod tests {
     /// rounding), over
     /// lengths and velocities across every branch, for default and odd parameters.
     #[test]
+    #[cfg(feature = "mujoco-3-17")]
     fn gain_and_bias_are_mujocos() {
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
         let mut uniform = move || {
@@ -586,11 +458,12 @@ mod tests {
             for _ in 0..20_000 {
                 let len = lr[0] + (lr[1] - lr[0]) * (4.0 * uniform() - 1.5);
                 let vel = (lr[1] - lr[0]) * 20.0 * (uniform() - 0.5);
-                // SAFETY: plain functions of numbers and 2- and 9-value arrays.
+                // SAFETY: plain functions of numbers and 2- and 9-value arrays (linked
+                // from libmujoco.so.3.17.0 in the test binary).
                 let (g, b) = unsafe {
                     (
-                        mj::mju_muscleGain(len, vel, &lr, acc0, &gain),
-                        mj::mju_muscleBias(len, &lr, acc0, &bias),
+                        mujoco_rs::mujoco_c::mju_muscleGain(len, vel, &lr, acc0, &gain),
+                        mujoco_rs::mujoco_c::mju_muscleBias(len, &lr, acc0, &bias),
                     )
                 };
                 // Reciprocals for divisions: a few ulps of the force scale apart.
