@@ -12,8 +12,8 @@ use metab_mujoco_map::{ActuatorParams, GAIN_PARAMS};
 use super::mj;
 use crate::config::{Config, ConfigError, ATTRIBUTES};
 use crate::ffi::{
-    guard, say, to_usize, warn_ignored_once, warn_sleep_once, Attached, FastStates,
-    BAD_CONFIG_DIM, FAST_PLUGIN_NAME, PLUGIN_NAME,
+    guard, say, to_usize, warn_ignored_once, warn_sleep_once, Attached, FastStates, BAD_CONFIG_DIM,
+    FAST_PLUGIN_NAME, PLUGIN_NAME,
 };
 use crate::instance::{ActuatorView, Instance};
 use crate::position::{FastModel, MuscleParams, ReadMuscle, Refused, StepData};
@@ -561,21 +561,21 @@ unsafe fn read(m: *const mj::mjModel, i: usize, name: &str) -> Result<ReadMuscle
 /// `m` and `d` must be valid, and stay so (their arrays unmoved) while the result is
 /// used.
 unsafe fn step_data(m: *const mj::mjModel, d: *const mj::mjData) -> StepData {
-        // SAFETY: as the caller promises.
-        unsafe {
-            let d = &*d;
-            StepData {
-                rownnz: d.moment_rownnz,
-                rowadr: d.moment_rowadr,
-                colind: d.moment_colind,
-                moment: d.actuator_moment,
-                qvel: d.qvel,
-                length: d.actuator_length,
-                act: d.act,
-                ctrl: d.ctrl,
-                disableactuator: (*m).opt.disableactuator,
-            }
+    // SAFETY: as the caller promises.
+    unsafe {
+        let d = &*d;
+        StepData {
+            rownnz: d.moment_rownnz,
+            rowadr: d.moment_rowadr,
+            colind: d.moment_colind,
+            moment: d.actuator_moment,
+            qvel: d.qvel,
+            length: d.actuator_length,
+            act: d.act,
+            ctrl: d.ctrl,
+            disableactuator: (*m).opt.disableactuator,
         }
+    }
 }
 
 /// Whether actuation is disabled (`mjDSBL_ACTUATION`): MuJoCo 3.17 then leaves
@@ -593,4 +593,3 @@ unsafe fn sleep_enabled(m: *const mj::mjModel) -> bool {
     // SAFETY: as the caller promises.
     unsafe { (*m).opt.enableflags & mj::mjtEnableBit::mjENBL_SLEEP as c_int != 0 }
 }
-

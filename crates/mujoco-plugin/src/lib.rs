@@ -50,9 +50,9 @@
 
 pub mod config;
 mod ffi;
-pub mod sys;
 pub mod instance;
 mod position;
+pub mod sys;
 
 pub use config::{Config, ConfigError, ATTRIBUTES};
 pub use ffi::{is_registered, mujoco_release, register, FAST_PLUGIN_NAME, PLUGIN_NAME};

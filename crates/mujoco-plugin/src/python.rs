@@ -91,10 +91,32 @@ fn is_registered() -> bool {
     crate::is_registered()
 }
 
+/// Why the plugin is not registered in this process (this library was not built for
+/// its MuJoCo, or no MuJoCo was loaded first), or `None` when it is usable.
+#[pyfunction]
+fn load_error() -> Option<String> {
+    crate::mujoco_release().err().map(|e| e.to_string())
+}
+
+/// The MuJoCo release the plugin is registered with (`"4.2.0"`), or `None`.
+#[pyfunction]
+fn mujoco_release() -> Option<String> {
+    crate::mujoco_release().ok()
+}
+
+/// The MuJoCo releases this library has a binding for (`"3.17.0 and 4.2.0"`).
+#[pyfunction]
+fn built_for() -> String {
+    crate::sys::built_for()
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rates, m)?)?;
     m.add_function(wrap_pyfunction!(is_registered, m)?)?;
+    m.add_function(wrap_pyfunction!(load_error, m)?)?;
+    m.add_function(wrap_pyfunction!(mujoco_release, m)?)?;
+    m.add_function(wrap_pyfunction!(built_for, m)?)?;
     m.add(
         "PLUGIN_NAME",
         crate::PLUGIN_NAME.to_string_lossy().into_owned(),

@@ -1,21 +1,24 @@
-"""metab's metabolic-power sensor plugin `metab.energy` for MuJoCo 3.17, and the energy
-models (UMB03, UMB10, UCHIDA16, BHARGAVA04) on numpy arrays.
+"""metab's metabolic-power sensor plugin `metab.energy` for MuJoCo 3.17.0 and 4.2.0, and
+the energy models (UMB03, UMB10, UCHIDA16, BHARGAVA04) on numpy arrays.
 
-    import mujoco, metab_mujoco
-    metab_mujoco.load()            # registers the plugin with MuJoCo (once)
+    import mujoco                  # on 4.x this alone registers the plugin (entry point)
+    import metab_mujoco
+    metab_mujoco.load()            # 3.17, or to be explicit: registers it (once)
     model = mujoco.MjModel.from_xml_path("arm.xml")   # with <extension><plugin plugin="metab.energy">
 
 The plugin library is this package's native module; `path()` gives its file for
-`mujoco.mj_loadPluginLibrary` or MuJoCo's plugin folder.
+`mujoco.mj_loadPluginLibrary` or MuJoCo's plugin folder. It does not link libmujoco:
+it uses the one `import mujoco` loaded, after checking its `mj_version()` against the
+releases it was built for (`load()` raises RuntimeError naming both on a mismatch).
 """
 
 import numpy as np
 
-import mujoco  # noqa: F401  (loads libmujoco.so.3.17.0 first)
+import mujoco  # noqa: F401  (loads libmujoco first: the native module uses it)
 
 from . import _native
 
-__all__ = ["path", "load", "rates", "PLUGIN_NAME"]
+__all__ = ["path", "load", "rates", "mujoco_release", "PLUGIN_NAME"]
 
 PLUGIN_NAME = _native.PLUGIN_NAME
 
@@ -27,10 +30,21 @@ def path():
 
 def load():
     """Makes sure `metab.energy` is registered with MuJoCo (importing this package already
-    does; loading again is harmless). Returns the library's path."""
+    does; loading again is harmless). Returns the library's path.
+
+    Raises RuntimeError when this library was not built for the MuJoCo release that
+    `import mujoco` loaded (the message names both): then nothing is registered."""
+    error = _native.load_error()
+    if error is not None:
+        raise RuntimeError(f"{PLUGIN_NAME}: {error}")
     if not _native.is_registered():
         mujoco.mj_loadPluginLibrary(path())
     return path()
+
+
+def mujoco_release():
+    """The MuJoCo release the plugin is registered with ("4.2.0"), or None."""
+    return _native.mujoco_release()
 
 
 def rates(ft_percent, mass_kg, stim, act, lce, lce_opt, vce, fce, fiso,

@@ -12,8 +12,8 @@ pub(crate) mod glue;
 use crate::sys::v3_17 as mj;
 
 pub use mujoco_rs::mujoco_c::{
-    mjContact, mjData, mjModel, mjOption, mjpPlugin, mjtBias, mjtDisableBit, mjtDyn,
-    mjtEnableBit, mjtGain, mjtPluginCapabilityBit, mjtSensor, mjtStage, mjtTrn,
+    mjContact, mjData, mjModel, mjOption, mjpPlugin, mjtBias, mjtDisableBit, mjtDyn, mjtEnableBit,
+    mjtGain, mjtPluginCapabilityBit, mjtSensor, mjtStage, mjtTrn,
 };
 
 /// `mjVERSION_HEADER` of the headers these types are from.

@@ -24,8 +24,8 @@ use crate::sys::v4_2 as mj;
 mod bindings;
 
 pub use bindings::{
-    mjContact, mjData, mjModel, mjOption, mjpPlugin, mjtBias, mjtDisableBit, mjtDyn,
-    mjtEnableBit, mjtGain, mjtPluginCapabilityBit, mjtSensor, mjtStage, mjtTrn,
+    mjContact, mjData, mjModel, mjOption, mjpPlugin, mjtBias, mjtDisableBit, mjtDyn, mjtEnableBit,
+    mjtGain, mjtPluginCapabilityBit, mjtSensor, mjtStage, mjtTrn,
 };
 
 /// `mjVERSION_HEADER` of the headers these types are from.
