@@ -29,14 +29,13 @@ ARM_TOML = os.path.join(MODELS, "arm-muscles.toml")
 PLUGIN = os.path.abspath(sys.argv[1])
 METAB = os.path.abspath(sys.argv[2]) if len(sys.argv) > 2 else None
 
-from harness import check, finish  # noqa: E402 - the shared check harness
+from harness import arm_mjcf, check, finish, mujoco_major  # noqa: E402 - the shared harness
 
 
 def arm_xml(config="", sensor=True, path=ARM_XML):
     """The 2.2 arm model for MuJoCo 3 (its <size> memory attributes are 2.2's) with the
     plugin instance configured by `config` (<config/> elements)."""
-    xml = open(path).read()
-    xml = re.sub(r"<size[^>]*/>", "", xml)
+    xml = arm_mjcf(path)
     ext = (
         '<extension><plugin plugin="metab.energy"><instance name="energy">'
         f"{config}</instance></plugin></extension>"
@@ -269,7 +268,7 @@ def both_variants_xml(xml, config=""):
 
 
 def arm_plain(edit=lambda x: x):
-    return edit(re.sub(r"<size[^>]*/>", "", open(ARM_XML).read()))
+    return edit(arm_mjcf(ARM_XML))
 
 
 def compare_variants(m, d, steps, before_step=None):
@@ -383,7 +382,7 @@ def fast_variant_refuses_what_it_cannot_reproduce():
         xml = arm_plain(edit)
         assert xml != arm_plain(), key
         ok = mujoco.MjModel.from_xml_string(arm_xml(cfg(energy="true")).replace(
-            re.sub(r"<size[^>]*/>", "", open(ARM_XML).read()), xml))
+            arm_mjcf(ARM_XML), xml))
         assert ok.nsensordata > 0  # metab.energy takes it
         r = in_subprocess(
             "import re\n"
@@ -465,9 +464,10 @@ def each_bad_config_fails_at_load_naming_the_attribute():
 @check
 def a_bad_config_through_mjspec_is_reported_once():
     r = in_subprocess(
-        "import re\n"
+        f"sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r})\n"
+        "from harness import arm_mjcf\n"
         "mujoco.mj_loadPluginLibrary(PLUGIN)\n"
-        f"spec = mujoco.MjSpec.from_string(re.sub(r'<size[^>]*/>', '', open({ARM_XML!r}).read()))\n"
+        f"spec = mujoco.MjSpec.from_string(arm_mjcf({ARM_XML!r}))\n"
         "spec.activate_plugin('metab.energy')\n"
         "p = spec.add_plugin(name='energy', plugin_name='metab.energy', active=True)\n"
         "p.config = {'model': 'umb99'}\n"
@@ -511,7 +511,7 @@ def a_relative_muscles_path_is_read_from_the_working_directory():
 
 @check
 def through_mjspec():
-    spec = mujoco.MjSpec.from_string(re.sub(r"<size[^>]*/>", "", open(ARM_XML).read()))
+    spec = mujoco.MjSpec.from_string(arm_mjcf(ARM_XML))
     # As <extension><plugin plugin=…>: activate, add the instance, point a sensor at it
     # (by the instance's name; reading a sensor's plugin `config` crashes 3.17's
     # bindings, so it is not read).
@@ -592,8 +592,12 @@ def agrees_with_metab_mujoco_muscles_on_mujoco_22():
     # 1. The model as it is: each engine computes the muscles' length ranges itself
     #    (mj_setLengthRange simulates; 2.2.2 and 3.17 converge to slightly different
     #    ranges, so L0 differs by up to ~2e-5 for the shoulder muscles).
-    own = compare_with_cli(ARM_XML, "own-lengthrange")
-    assert abs(own["rel_diff"]) < 1e-4, own["rel_diff"]
+    if mujoco_major() < 4:
+        own = compare_with_cli(ARM_XML, "own-lengthrange")
+        assert abs(own["rel_diff"]) < 1e-4, own["rel_diff"]
+    else:
+        print("  (own length ranges: MuJoCo 4.2 cannot compute the arm's, see "
+              "harness.ARM_LENGTHRANGE_3_17; the same-length-range comparison follows)")
     # 2. The same model with 3.17's length ranges written into the MJCF (both engines
     #    then use them as given): the remaining difference is the engines' dynamics.
     m = mujoco.MjModel.from_xml_string(arm_xml())
