@@ -1,6 +1,6 @@
-"""Tests of the pip-installed package `metab_mujoco` (the maturin wheel), run by
-scripts/test-plugin after installing the wheel into the plugin venv. The last line is
-`N passed, N failed`."""
+"""Tests of the pip-installed package `metab_mujoco` (the wheel `pip wheel
+crates/mujoco-plugin` builds), run by scripts/test-plugin after installing it into the
+venv of each MuJoCo release (3.17.0, 4.2.0). The last line is `N passed, N failed`."""
 
 import subprocess
 import sys
@@ -63,6 +63,48 @@ def rates_on_arrays_match_the_energy_crate():
         assert "attribute `model`" in str(e), e
     else:
         raise AssertionError("umb99 accepted")
+
+
+MODEL = """<mujoco><extension><plugin plugin="metab.energy"><instance name="e"/></plugin>
+</extension><worldbody><body><joint name="j" type="slide" axis="1 0 0" range="-0.05 0.05"/>
+<geom type="sphere" size="0.02" mass="0.5"/></body></worldbody><actuator><muscle name="m"
+joint="j" lengthrange="-0.05 0.05"/></actuator><sensor><plugin instance="e"/></sensor>
+</mujoco>"""
+
+
+@check
+def registered_with_the_running_release():
+    import mujoco
+    import metab_mujoco
+    assert metab_mujoco.mujoco_release() == mujoco.__version__, (
+        metab_mujoco.mujoco_release(), mujoco.__version__)
+    assert metab_mujoco._native.load_error() is None
+    assert metab_mujoco._native.built_for() == "3.17.0 and 4.2.0"
+
+
+@check
+def on_4x_import_mujoco_alone_makes_it_available():
+    import mujoco
+    code = ("import mujoco\n"
+            f"m = mujoco.MjModel.from_xml_string({MODEL!r})\n"
+            "print('LOADED', m.nsensordata)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    if int(mujoco.__version__.split(".")[0]) >= 4:
+        assert r.returncode == 0 and "LOADED" in r.stdout, r.stderr
+        assert "metab" not in r.stderr, r.stderr  # no warning, no failed entry point
+    else:
+        # 3.17 has no entry-point hook: metab_mujoco.load() is needed there.
+        assert r.returncode != 0 and "metab.energy" in r.stderr, (r.stdout, r.stderr)
+
+
+@check
+def requires_exactly_the_releases_it_has_bindings_for():
+    from importlib.metadata import requires
+    reqs = requires("metab-mujoco")
+    pins = [r for r in reqs if r.startswith("mujoco")]
+    assert pins == ["mujoco!=4.0.*,!=4.1.*,<=4.2.0,>=3.17.0"] or pins == [
+        "mujoco>=3.17.0,!=4.0.*,!=4.1.*,<=4.2.0"], reqs
 
 
 finish()
