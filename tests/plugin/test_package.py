@@ -99,6 +99,15 @@ def on_4x_import_mujoco_alone_makes_it_available():
 
 
 @check
+def importing_the_package_first_warns_of_nothing():
+    # `import metab_mujoco` imports mujoco, whose 4.x entry points then run while this
+    # package is half initialised (its entry point is made for that).
+    r = subprocess.run([sys.executable, "-c", "import metab_mujoco; metab_mujoco.load()"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+
+
+@check
 def requires_exactly_the_releases_it_has_bindings_for():
     from importlib.metadata import requires
     reqs = requires("metab-mujoco")
