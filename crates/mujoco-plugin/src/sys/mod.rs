@@ -122,7 +122,8 @@ pub enum LoadError {
     /// The process runs a release this library has no binding for.
     #[error(
         "this library is built for MuJoCo {built_for}, but the process runs MuJoCo {found} \
-         ({path}): not registered; install metab-mujoco for MuJoCo {found}"
+         ({path}): not registered (use MuJoCo {built_for}, or a build with bindings for \
+         {found}: scripts/regen-plugin-bindings {found})"
     )]
     Version {
         /// [`built_for`].
