@@ -1,11 +1,14 @@
-//! # metab-mujoco-plugin: the `metab.energy` MuJoCo 3.17 sensor plugin
+//! # metab-mujoco-plugin: the `metab.energy` MuJoCo sensor plugin (3.17.0 and 4.2.0)
 //!
 //! A MuJoCo engine plugin (cdylib) that gives any MJCF with `<muscle>` actuators a
 //! metabolic-power sensor computed with metab's energy models (UMB03 by default; UMB10,
 //! UCHIDA16, BHARGAVA04), through the engine-independent mapping of
 //! [`metab_mujoco_map`] (MuJoCo 3.x's force-length curve). It registers itself when the
 //! library is loaded (`mujoco.mj_loadPluginLibrary(path)` in Python); loading it twice,
-//! from any path, registers it once.
+//! from any path, registers it once. One library serves MuJoCo 3.17.0 and 4.2.0: it links
+//! no libmujoco, checks the `mj_version()` of the one the process runs and registers the
+//! callbacks of that release's binding ([`sys`]), or nothing, with one message, under any
+//! other release.
 //!
 //! ```xml
 //! <extension>
