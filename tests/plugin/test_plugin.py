@@ -1,11 +1,13 @@
-"""Tests of the metab.energy MuJoCo 3.17 sensor plugin from Python MuJoCo.
+"""Tests of the metab.energy MuJoCo sensor plugin from Python MuJoCo (3.17.0 or 4.2.0).
 
 Run by scripts/test-plugin as
     python tests/plugin/test_plugin.py PLUGIN_SO [METAB_BINARY]
-with the venv of scripts/plugin-env (mujoco==3.17.0). Each check prints `ok NAME` or
+with a venv of scripts/plugin-env (mujoco==3.17.0 or 4.2.0: on 4.x the arm gets 3.17's
+length ranges, harness.ARM_LENGTHRANGE_3_17). Each check prints `ok NAME` or
 `FAIL NAME: why`; the last line is `N passed, N failed`. With METAB_BINARY (the 2.2 CLI),
 the arm model and its control schedule are also run by `metab mujoco-muscles` and the
-energies compared (written to target/plugin/compare-2.2.json).
+energies compared (written to target/plugin/compare-2.2-LABEL-RELEASE.json; on 4.x over
+the first 0.4 s, before the arm meets a joint limit where the engines part).
 """
 
 import copy
@@ -529,13 +531,15 @@ def through_mjspec():
     assert abs(d.sensordata[-1] - e_total) <= 1e-12 * e_total
 
 
-def compare_with_cli(xml_path, label):
+def compare_with_cli(xml_path, label, duration=None):
     """Runs the arm schedule with `metab mujoco-muscles` (MuJoCo 2.2.2) and the plugin
     (3.17) on the model at `xml_path`, both reading the same per-actuator TOML (the
-    plugin through its `muscles` attribute); writes target/plugin/compare-2.2-LABEL.json
+    plugin through its `muscles` attribute); writes target/plugin/compare-2.2-LABEL-RELEASE.json
     and returns the report."""
+    args = ["--duration", str(duration)] if duration is not None else []
     out = subprocess.run(
-        [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", xml_path],
+        [METAB, "mujoco-muscles", "--ctrl", ARM_CTRL, "--muscles", ARM_TOML, "--json", *args,
+         xml_path],
         capture_output=True, text=True, check=True,
     )
     cli = json.loads(out.stdout)
@@ -555,17 +559,17 @@ def compare_with_cli(xml_path, label):
         rows.append({
             "name": mm["name"],
             "cli_2_2_j": mm["total_j"],
-            "plugin_3_17_j": float(e_act[i]),
+            "plugin_j": float(e_act[i]),
             "rel_diff": float(e_act[i] / mm["total_j"] - 1.0),
-            "l0_3_17_m": float(l0),
-            "f0_3_17_n": float(f0),
-            "lengthrange_3_17": [float(x) for x in m.actuator_lengthrange[i]],
+            "l0_m": float(l0),
+            "f0_n": float(f0),
+            "lengthrange": [float(x) for x in m.actuator_lengthrange[i]],
         })
     report = {
         "model": xml_path,
         "steps": cli["steps"],
         "cli_2_2_total_j": cli["total_j"],
-        "plugin_3_17_total_j": float(e_total),
+        "plugin_total_j": float(e_total),
         "rel_diff": float(e_total / cli["total_j"] - 1.0),
         "plugin_terms_j": dict(zip(["activation", "maintenance", "sl", "work"],
                                    [float(x) for x in e_terms])),
@@ -574,12 +578,14 @@ def compare_with_cli(xml_path, label):
         "muscles": rows,
     }
     os.makedirs(os.path.join(ROOT, "target", "plugin"), exist_ok=True)
-    with open(os.path.join(ROOT, "target", "plugin", f"compare-2.2-{label}.json"), "w") as f:
+    name = f"compare-2.2-{label}-{mujoco.__version__}.json"
+    with open(os.path.join(ROOT, "target", "plugin", name), "w") as f:
         json.dump(report, f, indent=2)
-    print(f"  [{label}] 2.2 CLI {cli['total_j']:.6f} J, 3.17 plugin {e_total:.6f} J, "
-          f"relative difference {report['rel_diff']:+.3e}")
+    v = mujoco.__version__
+    print(f"  [{label}] {cli['steps']} steps: 2.2 CLI {cli['total_j']:.6f} J, {v} plugin "
+          f"{e_total:.6f} J, relative difference {report['rel_diff']:+.3e}")
     for r in rows:
-        print(f"    {r['name']:<22} 2.2 {r['cli_2_2_j']:10.6f} J  3.17 {r['plugin_3_17_j']:10.6f} J"
+        print(f"    {r['name']:<22} 2.2 {r['cli_2_2_j']:10.6f} J  {v} {r['plugin_j']:10.6f} J"
               f"  {r['rel_diff']:+.3e}")
     return report
 
@@ -611,7 +617,11 @@ def agrees_with_metab_mujoco_muscles_on_mujoco_22():
     path = os.path.join(tmp, "arm-lengthrange.xml")
     with open(path, "w") as f:
         f.write(xml)
-    same = compare_with_cli(path, "same-lengthrange")
+    # On 4.x the whole schedule is not comparable: the arm meets a joint limit at 0.45 s,
+    # where 4.2's constraint solver and 2.2's / 3.17's part (test_versions.py); before
+    # that the trajectories, and so the energies, are the same.
+    same = compare_with_cli(path, "same-lengthrange",
+                            duration=None if mujoco_major() < 4 else 0.4)
     shutil.rmtree(tmp)
     assert abs(same["rel_diff"]) < 1e-12, same["rel_diff"]
     for r in same["muscles"]:
