@@ -280,3 +280,40 @@ fn find() -> Result<Mujoco, LoadError> {
         functions,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn releases_are_named_as_mujoco_writes_them() {
+        let names: Vec<String> = Release::ALL.iter().map(|r| r.name()).collect();
+        #[cfg(all(feature = "mujoco-3-17", feature = "mujoco-4-2"))]
+        assert_eq!(names, ["3.17.0", "4.2.0"]);
+        #[cfg(all(feature = "mujoco-3-17", feature = "mujoco-4-2"))]
+        assert_eq!(built_for(), "3.17.0 and 4.2.0");
+        assert!(!names.is_empty());
+        let e = LoadError::Version {
+            built_for: built_for(),
+            found: "4.1.0".into(),
+            path: "/x/libmujoco.so.4.1.0".into(),
+        };
+        let text = e.to_string();
+        assert!(
+            text.contains(&format!("built for MuJoCo {}", built_for())),
+            "{text}"
+        );
+        assert!(text.contains("runs MuJoCo 4.1.0"), "{text}");
+    }
+
+    #[test]
+    fn without_a_libmujoco_in_the_process_nothing_is_registered() {
+        // The unit-test binary links libmujoco.so.3.17.0 only when a 3.17 test needs
+        // it; either way the answer is one of these, never a panic.
+        match mujoco() {
+            Ok(m) => assert!(Release::ALL.contains(&m.release)),
+            Err(LoadError::NoMujoco { .. } | LoadError::Version { .. }) => {}
+            Err(e) => panic!("{e}"),
+        }
+    }
+}
