@@ -108,6 +108,30 @@ def importing_the_package_first_warns_of_nothing():
 
 
 @check
+def load_raises_when_the_library_does_not_fit_the_running_mujoco():
+    # What load() and the entry point do with the native module's answer (a real
+    # mismatch, a library built for one release under another, is
+    # test_versions.py's `refused`, at the C level).
+    import metab_mujoco
+    from metab_mujoco import _entry
+    native = metab_mujoco._native
+    saved = native.load_error
+    message = ("this library is built for MuJoCo 3.17.0 and 4.2.0, but the process runs "
+               "MuJoCo 4.1.0 (libmujoco.so.4.1.0): not registered")
+    native.load_error = lambda: message
+    try:
+        for f in (metab_mujoco.load, _entry.register):
+            try:
+                f()
+            except RuntimeError as e:
+                assert str(e) == f"metab.energy: {message}", e
+            else:
+                raise AssertionError(f"{f.__name__} did not raise")
+    finally:
+        native.load_error = saved
+
+
+@check
 def requires_exactly_the_releases_it_has_bindings_for():
     from importlib.metadata import requires
     reqs = requires("metab-mujoco")
