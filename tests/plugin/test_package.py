@@ -1,6 +1,6 @@
-"""Tests of the pip-installed package `metab_mujoco` (the maturin wheel), run by
-scripts/test-plugin after installing the wheel into the plugin venv. The last line is
-`N passed, N failed`."""
+"""Tests of the pip-installed package `metab_mujoco` (the wheel `pip wheel
+crates/mujoco-plugin` builds), run by scripts/test-plugin after installing it into the
+venv of each MuJoCo release (3.17.0, 4.2.0). The last line is `N passed, N failed`."""
 
 import subprocess
 import sys
@@ -63,6 +63,81 @@ def rates_on_arrays_match_the_energy_crate():
         assert "attribute `model`" in str(e), e
     else:
         raise AssertionError("umb99 accepted")
+
+
+MODEL = """<mujoco><extension><plugin plugin="metab.energy"><instance name="e"/></plugin>
+</extension><worldbody><body><joint name="j" type="slide" axis="1 0 0" range="-0.05 0.05"/>
+<geom type="sphere" size="0.02" mass="0.5"/></body></worldbody><actuator><muscle name="m"
+joint="j" lengthrange="-0.05 0.05"/></actuator><sensor><plugin instance="e"/></sensor>
+</mujoco>"""
+
+
+@check
+def registered_with_the_running_release():
+    import mujoco
+    import metab_mujoco
+    assert metab_mujoco.mujoco_release() == mujoco.__version__, (
+        metab_mujoco.mujoco_release(), mujoco.__version__)
+    assert metab_mujoco._native.load_error() is None
+    assert metab_mujoco._native.built_for() == "3.17.0 and 4.2.0"
+
+
+@check
+def on_4x_import_mujoco_alone_makes_it_available():
+    import mujoco
+    code = ("import mujoco\n"
+            f"m = mujoco.MjModel.from_xml_string({MODEL!r})\n"
+            "print('LOADED', m.nsensordata)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    if int(mujoco.__version__.split(".")[0]) >= 4:
+        assert r.returncode == 0 and "LOADED" in r.stdout, r.stderr
+        assert "metab" not in r.stderr, r.stderr  # no warning, no failed entry point
+    else:
+        # 3.17 has no entry-point hook: metab_mujoco.load() is needed there.
+        assert r.returncode != 0 and "metab.energy" in r.stderr, (r.stdout, r.stderr)
+
+
+@check
+def importing_the_package_first_warns_of_nothing():
+    # `import metab_mujoco` imports mujoco, whose 4.x entry points then run while this
+    # package is half initialised (its entry point is made for that).
+    r = subprocess.run([sys.executable, "-c", "import metab_mujoco; metab_mujoco.load()"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+
+
+@check
+def load_raises_when_the_library_does_not_fit_the_running_mujoco():
+    # What load() and the entry point do with the native module's answer (a real
+    # mismatch, a library built for one release under another, is
+    # test_versions.py's `refused`, at the C level).
+    import metab_mujoco
+    from metab_mujoco import _entry
+    native = metab_mujoco._native
+    saved = native.load_error
+    message = ("this library is built for MuJoCo 3.17.0 and 4.2.0, but the process runs "
+               "MuJoCo 4.1.0 (libmujoco.so.4.1.0): not registered")
+    native.load_error = lambda: message
+    try:
+        for f in (metab_mujoco.load, _entry.register):
+            try:
+                f()
+            except RuntimeError as e:
+                assert str(e) == f"metab.energy: {message}", e
+            else:
+                raise AssertionError(f"{f.__name__} did not raise")
+    finally:
+        native.load_error = saved
+
+
+@check
+def requires_exactly_the_releases_it_has_bindings_for():
+    from importlib.metadata import requires
+    reqs = requires("metab-mujoco")
+    pins = [r for r in reqs if r.startswith("mujoco")]
+    assert pins == ["mujoco!=4.0.*,!=4.1.*,<=4.2.0,>=3.17.0"] or pins == [
+        "mujoco>=3.17.0,!=4.0.*,!=4.1.*,<=4.2.0"], reqs
 
 
 finish()
