@@ -35,6 +35,7 @@ fn trajectory(steps: usize) -> Vec<[MuscleState; MUSCLES]> {
                     vce: -0.08 * 0.3 * 2.0 * std::f64::consts::PI * phase.sin(),
                     fce: 1500.0 * stim,
                     fiso: 1.0 - (0.3 * phase.cos() / 0.56).powi(2),
+                    fpe: 0.0,
                 }
             })
         })

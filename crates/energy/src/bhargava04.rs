@@ -8,6 +8,14 @@
 //! the mass. u is the excitation STIM, r the slow-twitch fraction, f = 1 − r. There is no
 //! aerobic factor S. The same resting floor on heat as UMB03 applies
 //! ([`crate::HeatFloor`], with S = 1) and the whole-body basal rate is UMB03's.
+//!
+//! The force of the shortening-heat coefficient α is the whole fibre force, active +
+//! passive: `FCE + FPE` ([`fibre_force`], [`crate::MuscleState::fpe`]), as OpenSim's
+//! `Bhargava2004MuscleMetabolicsProbe` and `Bhargava2004SmoothedMuscleMetabolics` take it
+//! (`getFiberForce`); the work rate is of the active force FCE alone (OpenSim's
+//! `getActiveFiberForce`). The paper's "F_CE" does not say which; a muscle with no parallel
+//! elastic element, or whose passive force is not given (FPE = 0), gets the same α either
+//! way.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -52,23 +60,31 @@ pub(crate) fn length_dependence_sw<S: Switches>(sw: S, l: f64) -> f64 {
     0.5 + sw.pos(l - 0.5, 1.0) - 3.0 * sw.pos(l - 1.0, 1.0) + 2.0 * sw.pos(l - 1.5, 1.0)
 }
 
-/// Shortening-heat coefficient while shortening, N (BHARGAVA04):
-/// `α = 0.25·FCE` (constant form) or `0.16·FISO·FMAX·ACT + 0.18·FCE` (force-dependent).
+/// The fibre force that the shortening-heat coefficient α scales with, N: active +
+/// passive, `F = FCE + FPE` (OpenSim's Bhargava2004 probes; FPE = 0 when not given).
 #[inline]
-pub fn alpha_shortening(force_dependent: bool, fce: f64, fiso: f64, fmax: f64, act: f64) -> f64 {
+pub fn fibre_force(fce: f64, fpe: f64) -> f64 {
+    fce + fpe
+}
+
+/// Shortening-heat coefficient while shortening, N (BHARGAVA04):
+/// `α = 0.25·F` (constant form) or `0.16·FISO·FMAX·ACT + 0.18·F` (force-dependent), F the
+/// fibre force [`fibre_force`].
+#[inline]
+pub fn alpha_shortening(force_dependent: bool, f: f64, fiso: f64, fmax: f64, act: f64) -> f64 {
     if force_dependent {
-        0.16 * fiso * fmax * act + 0.18 * fce
+        0.16 * fiso * fmax * act + 0.18 * f
     } else {
-        0.25 * fce
+        0.25 * f
     }
 }
 
 /// Shortening-heat coefficient while lengthening, N (BHARGAVA04): 0 (constant form) or
-/// `0.157·FCE` (force-dependent).
+/// `0.157·F` (force-dependent), F the fibre force [`fibre_force`].
 #[inline]
-pub fn alpha_lengthening(force_dependent: bool, fce: f64) -> f64 {
+pub fn alpha_lengthening(force_dependent: bool, f: f64) -> f64 {
     if force_dependent {
-        0.157 * fce
+        0.157 * f
     } else {
         0.0
     }
@@ -84,7 +100,8 @@ pub fn shortening_heat_w(alpha: f64, vce: f64) -> f64 {
 /// The BHARGAVA04 breakdown of one state, W/kg, over exact or smooth switches.
 ///
 /// The velocity sign splits VCE into its negative (shortening) and positive (lengthening)
-/// parts, each with its own α; the length curve and the floor are soft maxima when smooth.
+/// parts, each with its own α (of the fibre force FCE + FPE); the work rate is −FCE·V; the
+/// length curve and the floor are soft maxima when smooth.
 #[inline]
 pub(crate) fn rates<S: Switches>(
     m: &MuscleEnergy,
@@ -101,10 +118,11 @@ pub(crate) fn rates<S: Switches>(
     let force_dependent = shortening == Bhargava04Shortening::ForceDependent;
     let vce_shortening = -sw.pos(-st.vce, st.lce_opt);
     let vce_lengthening = sw.pos(st.vce, st.lce_opt);
+    let f = fibre_force(st.fce, st.fpe);
     let sl_w = shortening_heat_w(
-        alpha_shortening(force_dependent, st.fce, st.fiso, m.fmax_n, st.act),
+        alpha_shortening(force_dependent, f, st.fiso, m.fmax_n, st.act),
         vce_shortening,
-    ) + shortening_heat_w(alpha_lengthening(force_dependent, st.fce), vce_lengthening);
+    ) + shortening_heat_w(alpha_lengthening(force_dependent, f), vce_lengthening);
     let sl_heat = sl_w * m.inv_mass;
 
     // No aerobic factor in BHARGAVA04: the floor reading is applied with S = 1.

@@ -85,6 +85,9 @@ pub struct LaneStates<'a, const N: usize> {
     pub fce: &'a [f64; N],
     /// FISO of each muscle.
     pub fiso: &'a [f64; N],
+    /// FPE (passive fibre force) of each muscle, N, or `None` for 0 in every muscle (none
+    /// known, or no parallel elastic element): [`MuscleState::fpe`].
+    pub fpe: Option<&'a [f64; N]>,
 }
 
 /// The energy-rate breakdown of `N` muscles ([`EnergyRates`] by field), W/kg.
@@ -126,6 +129,7 @@ impl<const N: usize> LaneStates<'_, N> {
             vce: self.vce[i],
             fce: self.fce[i],
             fiso: self.fiso[i],
+            fpe: self.fpe.map_or(0.0, |f| f[i]),
         }
     }
 }

@@ -14,7 +14,15 @@
 //! - [`EnergyModel::Umb10`]: Umberger (2010), [`umb10`];
 //! - [`EnergyModel::Uchida16`]: OpenSim's Umberger2010 probe at its defaults, [`uchida16`];
 //! - [`EnergyModel::Bhargava04`]: Bhargava, Pandy & Anderson (2004), [`bhargava04`]; its
-//!   force-dependent shortening heat needs FMAX ([`EnergyParams::with_fmax_n`]).
+//!   force-dependent shortening heat needs FMAX ([`EnergyParams::with_fmax_n`]). Its
+//!   shortening-heat coefficient α scales with the fibre's active + passive force
+//!   `FCE + FPE`, as OpenSim's Bhargava2004 probes do, when the passive fibre force
+//!   [`MuscleState::fpe`] is given (0, the default, leaves FCE alone); its work rate is of
+//!   FCE. No other model reads FPE.
+//!
+//! UCHIDA16's recruited slow fraction is 1 at zero excitation for every muscle, all-fast
+//! ones included, as OpenSim's Umberger2010 probe and `energy-variants.md` take it
+//! ([`uchida16::recruited_slow_fraction`]).
 //!
 //! Each has a C¹ smooth form for gradient-based optimisers ([`EnergyOptions::smoothing`],
 //! [`smooth`]) that tends to the exact one as its sharpness b grows.
@@ -37,7 +45,7 @@
 //! let soleus = EnergyParams::new(20.0, MuscleMass::from_fmax(3000.0, 0.055))?;
 //! let state = MuscleState {
 //!     stim: 1.0, act: 1.0, lce: 0.055, lce_opt: 0.055,
-//!     vce: -12.0 * 0.055, fce: 0.0, fiso: 1.0,
+//!     vce: -12.0 * 0.055, fce: 0.0, fiso: 1.0, fpe: 0.0,
 //! };
 //! let r = rates(&soleus, &EnergyOptions::anaerobic(), &state);
 //! // hAM 50.6 + ST heat capped at 100 W/kg, weighted 0.8 + FT 0.2·12.75·12.

@@ -17,7 +17,7 @@ pub const LCE_OPT_M: (f64, f64) = (1e-6, 10.0);
 pub const LCE_M_MAX: f64 = 100.0;
 /// Fibre velocity |VCE| / LCEOPT, LCEOPT/s: at most 1000 (ṼMAX_FT is 12 by default).
 pub const VCE_REL_MAX: f64 = 1000.0;
-/// Fibre force FCE, N: [0, 1e9].
+/// Fibre force FCE, and passive fibre force FPE, N: [0, 1e9].
 pub const FCE_N_MAX: f64 = 1e9;
 /// Aerobic factor S: 0.1 to 10 (the paper's are 1.0 and 1.5).
 pub const AEROBIC_FACTOR: (f64, f64) = (0.1, 10.0);

@@ -26,12 +26,20 @@ pub struct MuscleState {
     /// Normalised isometric force at the current length, FISO (0–1). Used only when
     /// LCE > LCEOPT.
     pub fiso: f64,
+    /// Passive fibre force FPE (of the parallel elastic element), N, ≥ 0; 0 (the serde
+    /// default) when the muscle has none or it is not known. Only BHARGAVA04 reads it:
+    /// its shortening-heat coefficient α scales with the whole fibre force FCE + FPE, as
+    /// OpenSim's Bhargava2004 probes take it ([`crate::bhargava04`]); every work rate
+    /// stays that of the active force FCE.
+    #[serde(default)]
+    pub fpe: f64,
 }
 
 impl MuscleState {
     /// Checks that every field is finite and in range: STIM and ACT in `[0, 1]`,
     /// LCE in `(0, 100 m]`, LCEOPT in `[1 µm, 10 m]`, |VCE| ≤ 1000 LCEOPT/s, FCE in
-    /// `[0, 1e9 N]`, FISO in `[0, 1]` (the ranges of [`crate::limits`]).
+    /// `[0, 1e9 N]`, FISO in `[0, 1]`, FPE in `[0, 1e9 N]` (the ranges of
+    /// [`crate::limits`]).
     ///
     /// [`crate::rates`] does not check (it is on the hot path of a simulation); call this
     /// on states that come from outside.
@@ -71,6 +79,7 @@ impl MuscleState {
         }
         within("fce_n", self.fce, 0.0, limits::FCE_N_MAX, "0 to 1e9 N")?;
         within("fiso", self.fiso, 0.0, 1.0, "0 to 1")?;
+        within("fpe_n", self.fpe, 0.0, limits::FCE_N_MAX, "0 to 1e9 N")?;
         Ok(())
     }
 

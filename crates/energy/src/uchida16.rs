@@ -18,17 +18,27 @@ use crate::smooth::{Exact, Switches};
 
 /// Recruited slow-twitch fraction (the recruitment model OpenSim takes from Bhargava et al.
 /// 2004): `r_eff = r·sin(πu/2) / (r·sin(πu/2) + f·(1 − cos(πu/2)))` with `f = 1 − r`, and
-/// `r_eff = 1` at u = 0 (slow fibres are recruited first).
+/// `r_eff = 1` at u = 0 for every r, r = 0 (no slow fibres) included.
 ///
-/// Evaluated as the equal `r / (r + f·tan(πu/4))`, which is smooth in u and exact at u = 0;
-/// `r = 0` (all fast) gives 0 for every u.
+/// Evaluated as the equal `r / (r + f·tan(πu/4))`, which is smooth in u and exact at u = 0
+/// for r > 0 (the limit u → 0 is 1 there); r = 0 gives 0 for every u > 0.
+///
+/// Why 1 at u = 0 even for r = 0, where the formula is 0/0 and its limit in u is 0: that is
+/// what OpenSim's `Umberger2010MuscleMetabolicsProbe` does (it sets the ratio to 1 when the
+/// excitation is 0, before the formula), and so does `energy-variants.md` ("r_eff = 1 at
+/// u = 0"); UCHIDA16 is meant to be that probe at its defaults. It also makes r_eff at
+/// u = 0 the same for every muscle (no fibres recruited: the resting muscle is costed as
+/// slow, the fibres recruited first), continuous in r there. Against OpenSim 4.6 on
+/// all-fast muscles at zero excitation, 0 gave up to 42.6 W/kg where OpenSim gives 0
+/// (issue 27).
 #[inline]
 pub fn recruited_slow_fraction(slow_fraction: f64, stim: f64) -> f64 {
-    if slow_fraction <= 0.0 {
-        return 0.0;
+    let fast_term = (1.0 - slow_fraction) * (std::f64::consts::FRAC_PI_4 * stim).tan();
+    if fast_term == 0.0 {
+        // u = 0 (or no fast fibres): only slow fibres, OpenSim's convention
+        return 1.0;
     }
-    let fast = 1.0 - slow_fraction;
-    slow_fraction / (slow_fraction + fast * (std::f64::consts::FRAC_PI_4 * stim).tan())
+    slow_fraction / (slow_fraction + fast_term)
 }
 
 /// The top-up of the shortening/lengthening heat that makes a negative total zero

@@ -11,8 +11,8 @@ use metab_energy::{
 
 const N: usize = 8;
 
-/// The arrays of a `LaneStates`: STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO.
-fn states(k: usize) -> [[f64; N]; 7] {
+/// The arrays of a `LaneStates`: STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO, FPE.
+fn states(k: usize) -> [[f64; N]; 8] {
     let f = |i: usize, a: f64, b: f64| {
         // a spread of values in [a, b] that differs by lane and case
         let x = ((i * 7 + k * 13) % 17) as f64 / 16.0;
@@ -33,6 +33,7 @@ fn states(k: usize) -> [[f64; N]; 7] {
         std::array::from_fn(|i| lce_opt[i] * f(i + 1, -8.0, 4.0)),
         std::array::from_fn(|i| f(i + 2, 0.0, 900.0)),
         std::array::from_fn(|i| f(i + 4, 0.1, 1.0)),
+        std::array::from_fn(|i| f(i + 6, 0.0, 300.0)),
     ]
 }
 
@@ -67,6 +68,7 @@ fn lanes_equal_per_muscle_rates_bit_for_bit() {
         ..EnergyOptions::default()
     });
     option_sets.push(EnergyOptions::default().with_smoothing(1000.0));
+    option_sets.push(EnergyOptions::default().with_model(EnergyModel::BHARGAVA04));
     let mut floor_hit = 0;
     for opts in &option_sets {
         let models: [MuscleEnergy; N] =
@@ -82,7 +84,12 @@ fn lanes_equal_per_muscle_rates_bit_for_bit() {
                 vce: &v[4],
                 fce: &v[5],
                 fiso: &v[6],
+                fpe: if k % 2 == 0 { Some(&v[7]) } else { None },
             };
+            for i in 0..N {
+                let fpe = if k % 2 == 0 { v[7][i] } else { 0.0 };
+                assert_eq!(s.get(i).fpe, fpe, "case {k} muscle {i}");
+            }
             let mut out = LaneRates::default();
             lanes.rates(&s, &mut out);
             for i in 0..N {

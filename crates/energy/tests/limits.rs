@@ -20,6 +20,7 @@ fn typical_state() -> MuscleState {
         vce: -0.3,
         fce: 100.0,
         fiso: 1.0,
+        fpe: 0.0,
     }
 }
 
@@ -141,6 +142,7 @@ fn every_rate_from_inputs_inside_the_limits_is_finite() {
             vce: rng.pick((-vmax, vmax)),
             fce: rng.pick((0.0, limits::FCE_N_MAX)),
             fiso: rng.pick((0.0, 1.0)),
+            fpe: 0.0,
         };
         let model = MuscleEnergy::new(&params, &opts).unwrap_or_else(|e| panic!("{e}"));
         let r = model

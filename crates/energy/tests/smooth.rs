@@ -65,6 +65,7 @@ fn state(stim: f64, act: f64, lrel: f64, v_rel: f64, fce: f64) -> MuscleState {
         vce: v_rel * LOPT,
         fce,
         fiso: fiso(lrel),
+        fpe: 0.0,
     }
 }
 

@@ -21,6 +21,7 @@ fn state(stim: f64, act: f64, lrel: f64, v_rel: f64, fce: f64, fiso: f64) -> Mus
         vce: v_rel * LOPT,
         fce,
         fiso,
+        fpe: 0.0,
     }
 }
 
