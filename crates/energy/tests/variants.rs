@@ -190,10 +190,9 @@ fn umb10_differs_from_umb03_only_in_lengthening_heat_and_negative_work() {
 #[test]
 fn uchida16_recruitment_follows_its_formula() {
     for r in [0.0, 0.35, 0.5, 0.8, 1.0] {
-        assert_eq!(
-            recruited_slow_fraction(r, 0.0),
-            if r > 0.0 { 1.0 } else { 0.0 }
-        );
+        // r_eff = 1 at u = 0 for every r, all-fast included (OpenSim's probe and
+        // energy-variants.md), though the formula's limit u → 0 is 0 for r = 0.
+        assert_eq!(recruited_slow_fraction(r, 0.0), 1.0, "r = {r}");
         assert!(close(recruited_slow_fraction(r, 1.0), r, 1e-15));
         for &u in &[0.05, 0.3, 0.6, 0.95] {
             let x = std::f64::consts::FRAC_PI_2 * u;
@@ -207,6 +206,35 @@ fn uchida16_recruitment_follows_its_formula() {
         if r > 0.0 && r < 1.0 {
             assert!(recruited_slow_fraction(r, 0.3) > recruited_slow_fraction(r, 0.6));
         }
+    }
+}
+
+#[test]
+fn uchida16_all_fast_muscle_at_zero_excitation_is_costed_as_all_slow() {
+    let ou = EnergyOptions::default().with_model(EnergyModel::Uchida16);
+    // r = 0 (FT 100 %) and r = 1 (FT 0 %) give the same breakdown at u = 0, and it is
+    // that of a slow muscle (hAM of FT 0 %), in both the exact and the smooth form.
+    for opts in [ou, ou.with_smoothing(1000.0)] {
+        let (all_fast, all_slow) = (model(100.0, opts), model(0.0, opts));
+        let mut nonzero = 0;
+        for &act in &[0.0, 0.2, 1.0] {
+            for &(l, fiso) in &[(0.8, 0.7), (1.0, 1.0), (1.3, 0.6)] {
+                for &v in &[-6.0, -1.0, 0.0, 2.0] {
+                    let st = state(0.0, act, l, v, 300.0, fiso);
+                    let (rf, rs) = (all_fast.rates(&st), all_slow.rates(&st));
+                    assert_eq!(rf, rs, "act {act} l {l} v {v}");
+                    nonzero += usize::from(rf.total > 1.0);
+                }
+            }
+        }
+        assert!(nonzero > 10, "{nonzero}");
+    }
+    // Just above u = 0 the all-fast muscle is all fast again (r_eff = 0).
+    assert_eq!(recruited_slow_fraction(0.0, 1e-9), 0.0);
+    assert_eq!(recruited_slow_fraction(0.0, 0.5), 0.0);
+    // Where r > 0 the formula is continuous at u = 0.
+    for r in [0.01, 0.2, 0.9] {
+        assert!(close(recruited_slow_fraction(r, 1e-12), 1.0, 1e-9), "{r}");
     }
 }
 
@@ -332,6 +360,99 @@ fn bhargava04_force_dependent_shortening_uses_fiso_fmax_act() {
     let p = EnergyParams::new(35.0, MuscleMass::from_fmax(FMAX, LOPT)).unwrap();
     assert_eq!(p.fmax_n(), Some(FMAX));
     assert!(MuscleEnergy::new(&p, &o).is_ok());
+}
+
+#[test]
+fn bhargava04_alpha_takes_active_plus_passive_force_when_the_passive_is_given() {
+    let (fce, fpe, fiso, act) = (600.0, 250.0, 0.7, 0.6);
+    let with = |st: MuscleState| MuscleState { fpe, ..st };
+    for shortening in [
+        Bhargava04Shortening::Constant,
+        Bhargava04Shortening::ForceDependent,
+    ] {
+        let m = model(
+            35.0,
+            EnergyOptions::default().with_model(EnergyModel::Bhargava04 { shortening }),
+        );
+        let fd = shortening == Bhargava04Shortening::ForceDependent;
+        for v in [-0.3, 0.3] {
+            // Long fibres (1.3 LCEOPT), where a passive force acts.
+            let st = state(0.9, act, 1.3, v / LOPT, fce, fiso);
+            let (r0, rp) = (m.rates(&st), m.rates(&with(st)));
+            // α of FCE + FPE (OpenSim's getFiberForce), the work of FCE alone.
+            let f = fce + fpe;
+            let alpha = match (fd, v < 0.0) {
+                (false, true) => 0.25 * f,
+                (false, false) => 0.0,
+                (true, true) => 0.16 * fiso * FMAX * act + 0.18 * f,
+                (true, false) => 0.157 * f,
+            };
+            assert!(close(rp.sl_heat, -alpha * v / MASS, 1e-12), "{v}: {rp:?}");
+            assert_eq!(rp.work_rate, r0.work_rate);
+            assert!(close(rp.work_rate, -fce * v / MASS, 1e-12), "{rp:?}");
+            assert_eq!(rp.activation_heat, r0.activation_heat);
+            assert_eq!(rp.maintenance_heat, r0.maintenance_heat);
+            if alpha != 0.0 {
+                assert!((rp.sl_heat - r0.sl_heat).abs() > 1.0, "{rp:?} {r0:?}");
+            } else {
+                assert_eq!(rp.sl_heat, r0.sl_heat);
+            }
+            // FPE = 0 (not given) is the model as before: α of FCE.
+            let alpha0 = match (fd, v < 0.0) {
+                (false, true) => 0.25 * fce,
+                (false, false) => 0.0,
+                (true, true) => 0.16 * fiso * FMAX * act + 0.18 * fce,
+                (true, false) => 0.157 * fce,
+            };
+            assert!(close(r0.sl_heat, -alpha0 * v / MASS, 1e-12), "{v}: {r0:?}");
+        }
+        // The smooth form tends to the same.
+        let st = with(state(0.9, act, 1.3, -0.3 / LOPT, fce, fiso));
+        let smooth = model(
+            35.0,
+            EnergyOptions::default()
+                .with_model(EnergyModel::Bhargava04 { shortening })
+                .with_smoothing(1e6),
+        );
+        assert!(close(smooth.rates(&st).sl_heat, m.rates(&st).sl_heat, 1e-4));
+    }
+}
+
+#[test]
+fn only_bhargava04_reads_the_passive_fibre_force() {
+    for model_kind in [
+        EnergyModel::Umb03,
+        EnergyModel::Umb10,
+        EnergyModel::Uchida16,
+    ] {
+        for opts in [
+            EnergyOptions::default().with_model(model_kind),
+            EnergyOptions::default()
+                .with_model(model_kind)
+                .with_smoothing(1000.0),
+        ] {
+            let m = model(50.0, opts);
+            for st in grid() {
+                let given = MuscleState { fpe: 400.0, ..st };
+                assert_eq!(m.rates(&st), m.rates(&given), "{model_kind:?} {st:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn passive_fibre_force_is_checked_and_defaults_to_zero() {
+    let st = state(0.5, 0.5, 1.2, -1.0, 100.0, 0.9);
+    assert!(st.validate().is_ok());
+    for bad in [-1.0, f64::NAN, f64::INFINITY, 2e9] {
+        let e = MuscleState { fpe: bad, ..st }.validate().unwrap_err();
+        assert!(e.to_string().contains("fpe_n"), "{bad}: {e}");
+    }
+    // A JSON state without `fpe` has none.
+    let json = r#"{"stim":0.5,"act":0.5,"lce":0.096,"lce_opt":0.08,"vce":-0.08,"fce":100.0,"fiso":0.9}"#;
+    let parsed: MuscleState = serde_json::from_str(json).unwrap();
+    assert_eq!(parsed.fpe, 0.0);
+    assert!(parsed.validate().is_ok());
 }
 
 #[test]
