@@ -180,6 +180,46 @@ fn force_dependent_bhargava_needs_fmax_and_bad_model_names_fail() {
     assert!(err.contains("--model bhargava04"), "{err}");
 }
 
+#[test]
+fn passive_fibre_force_enters_bhargava04_alpha_only() {
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    // Soleus shortening at 2.4 LCEOPT/s under 1500 N active and 400 N passive.
+    let shortening = SOLEUS_STRETCH.replace(r#""vce_m_per_s":0.132"#, r#""vce_m_per_s":-0.132"#);
+    let passive = shortening.replace('}', r#","fpe_n":400}"#);
+    let mass = 3000.0 / 0.25e6 * 1059.7 * 0.055;
+    for (args, alpha_active, alpha_passive) in [
+        (vec!["--model", "bhargava04"], 0.25 * 1500.0, 0.25 * 1900.0),
+        (
+            vec![
+                "--model",
+                "bhargava04",
+                "--bhargava-shortening",
+                "force-dependent",
+            ],
+            0.16 * 3000.0 + 0.18 * 1500.0,
+            0.16 * 3000.0 + 0.18 * 1900.0,
+        ),
+    ] {
+        let (without, with) = (rates_of(&args, &shortening), rates_of(&args, &passive));
+        assert!((f(&without, "sl_heat") - alpha_active * 0.132 / mass).abs() < 1e-9);
+        assert!((f(&with, "sl_heat") - alpha_passive * 0.132 / mass).abs() < 1e-9);
+        assert_eq!(f(&with, "work_rate"), f(&without, "work_rate"));
+    }
+    // The other models do not read it.
+    for model in ["umb03", "umb10", "uchida16"] {
+        let (a, b) = (
+            rates_of(&["--model", model], &shortening),
+            rates_of(&["--model", model], &passive),
+        );
+        assert_eq!(a, b, "{model}");
+    }
+    // A negative one is an error line naming it.
+    let bad = shortening.replace('}', r#","fpe_n":-1}"#);
+    let (code, out, _) = run_energy(&["--model", "bhargava04"], &format!("{bad}\n"));
+    assert_eq!(code, 1);
+    assert!(out.contains("fpe_n"), "{out}");
+}
+
 /// Issue #17, item 1: finite inputs whose rates overflow were printed as `null` with
 /// exit 0; now each is an error line naming the input, and the command-line forms refuse
 /// to start.

@@ -18,7 +18,9 @@ use serde::{Deserialize, Serialize};
 ///
 /// Input fields: `ft_percent`, `stim`, `act`, `lce_m`, `lce_opt_m`, `vce_m_per_s`
 /// (negative = shortening), `fce_n`, optional `fiso` (default 1; used only when
-/// `lce_m > lce_opt_m`, and at every length by bhargava04 force-dependent), and `mass_kg`
+/// `lce_m > lce_opt_m`, and at every length by bhargava04 force-dependent), optional
+/// `fpe_n` (passive fibre force, N, default 0; only bhargava04 reads it: its α then takes
+/// `fce_n + fpe_n`, as OpenSim's Bhargava2004 probes do), and `mass_kg`
 /// or `fmax_n` or both (with `fmax_n` alone the mass is from σ = 0.25 MPa, ρ = 1059.7
 /// kg/m³; `fmax_n` is FMAX, which bhargava04 force-dependent needs). Optional per line:
 /// `aerobic_factor`, `heat_floor`, `heat_floor_w_per_kg`, `slow_twitch_cap`, `vmax_ft`,
@@ -71,9 +73,9 @@ enum ModelArg {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum ShorteningArg {
-    /// α = 0.25·FCE shortening, 0 lengthening (default).
+    /// α = 0.25·F shortening, 0 lengthening (default); F = fce_n + fpe_n.
     Constant,
-    /// α = 0.16·FISO·FMAX·ACT + 0.18·FCE shortening, 0.157·FCE lengthening.
+    /// α = 0.16·FISO·FMAX·ACT + 0.18·F shortening, 0.157·F lengthening; F = fce_n + fpe_n.
     ForceDependent,
 }
 
@@ -147,6 +149,8 @@ struct InputLine {
     fce_n: f64,
     #[serde(default = "one")]
     fiso: f64,
+    #[serde(default)]
+    fpe_n: f64,
     mass_kg: Option<f64>,
     fmax_n: Option<f64>,
     aerobic_factor: Option<f64>,
@@ -214,6 +218,7 @@ fn evaluate(text: &str, defaults: &EnergyOptions) -> anyhow::Result<OutputLine> 
         vce: input.vce_m_per_s,
         fce: input.fce_n,
         fiso: input.fiso,
+        fpe: input.fpe_n,
     };
     let r = MuscleEnergy::new(&params, &opts)?.checked_rates(&state)?;
     Ok(OutputLine {

@@ -45,6 +45,7 @@ fn trajectory() -> Vec<MetabMuscleState> {
                 vce_m_per_s: -0.08 * 0.3 * 2.0 * std::f64::consts::PI * phase.sin(),
                 fce_n: 1500.0 * stim,
                 fiso: (1.0 - (0.3 * phase.cos() / 0.56).powi(2)).clamp(0.0, 1.0),
+                fpe_n: 0.0,
             });
         }
     }
@@ -148,6 +149,7 @@ fn main() {
             vce: s.vce_m_per_s,
             fce: s.fce_n,
             fiso: s.fiso,
+            fpe: s.fpe_n,
         })
         .collect();
     let mut direct_round = || {

@@ -114,6 +114,8 @@ pub(crate) fn state_ok(s: &MetabMuscleState) -> bool {
         & (s.lce_opt_m <= limits::LCE_OPT_M.1)
         & (s.fce_n >= 0.0)
         & (s.fce_n <= limits::FCE_N_MAX)
+        & (s.fpe_n >= 0.0)
+        & (s.fpe_n <= limits::FCE_N_MAX)
         & (s.vce_m_per_s.abs() <= limits::VCE_REL_MAX * s.lce_opt_m)
 }
 
@@ -139,6 +141,7 @@ pub(crate) fn state_unchecked(s: &MetabMuscleState) -> MuscleState {
         vce: s.vce_m_per_s,
         fce: s.fce_n,
         fiso: s.fiso,
+        fpe: s.fpe_n,
     }
 }
 
@@ -195,9 +198,10 @@ mod tests {
             vce_m_per_s: -0.1,
             fce_n: 100.0,
             fiso: 0.9,
+            fpe_n: 50.0,
         };
         let mut checked = 0;
-        for field in 0..7 {
+        for field in 0..8 {
             for &v in &values {
                 let mut s = base;
                 match field {
@@ -207,12 +211,13 @@ mod tests {
                     3 => s.lce_opt_m = v,
                     4 => s.vce_m_per_s = v,
                     5 => s.fce_n = v,
-                    _ => s.fiso = v,
+                    6 => s.fiso = v,
+                    _ => s.fpe_n = v,
                 }
                 assert_eq!(state_ok(&s), state(&s).is_ok(), "field {field} = {v}");
                 checked += 1;
             }
         }
-        assert_eq!(checked, 7 * values.len());
+        assert_eq!(checked, 8 * values.len());
     }
 }

@@ -53,8 +53,9 @@ mod convert;
 mod last_error;
 mod raw;
 
-/// Version of this ABI (structs, functions and codes); bumped on any incompatible change.
-pub const METAB_ABI_VERSION: i32 = 1;
+/// Version of this ABI (structs, functions and codes); bumped on any incompatible change
+/// (2: `MetabMuscleState` gained `fpe_n`).
+pub const METAB_ABI_VERSION: i32 = 2;
 
 /// Status: success.
 pub const METAB_OK: i32 = 0;
@@ -151,6 +152,11 @@ pub struct MetabMuscleState {
     pub fce_n: f64,
     /// Normalised isometric force at the current length FISO, 0–1.
     pub fiso: f64,
+    /// Passive fibre force FPE (parallel elastic element), N (≥ 0); 0 when the muscle has
+    /// none or it is not known. Only BHARGAVA04 reads it: its shortening-heat coefficient
+    /// α then takes the fibre force `fce_n + fpe_n`, as OpenSim's Bhargava2004 probes do
+    /// (the work rate stays that of `fce_n`).
+    pub fpe_n: f64,
 }
 
 /// Energy-rate breakdown of one muscle, W per kg of muscle;
@@ -232,6 +238,8 @@ pub unsafe extern "C" fn metab_options_default(out: *mut MetabOptions) -> i32 {
 /// Energy-rate breakdown of one muscle state from plain numbers, into `*out`.
 ///
 /// `opts` may be NULL for the defaults (exact UMB03, S = 1.5). `fmax_n` is 0 when not known.
+/// No passive fibre force is given (FPE = 0); pass it in `MetabMuscleState::fpe_n` to
+/// [`metab_model_rates`] or [`metab_energy_rates_batch`].
 /// Every value is checked; on error `*out` is untouched and [`metab_last_error`] names the
 /// field.
 ///
@@ -275,6 +283,7 @@ pub unsafe extern "C" fn metab_energy_rates(
             vce_m_per_s,
             fce_n,
             fiso,
+            fpe_n: 0.0,
         })?;
         model.checked_rates(&state).map_err(|e| e.to_string())
     });

@@ -104,7 +104,8 @@ fn c_program_sees_the_layouts_rust_has() {
         lce_opt_m,
         vce_m_per_s,
         fce_n,
-        fiso
+        fiso,
+        fpe_n
     );
     same!(
         MetabRates,
@@ -148,6 +149,15 @@ fn c_program_gets_the_energy_crates_numbers() {
         &state([0.9, 0.6, 0.088, 0.08, -0.3, 700.0, 0.8]),
     );
     assert_eq!(numbers(&out["single_bhargava04_fd"]), terms(&fd));
+    // With the passive fibre force: the energy crate's, α of FCE + FPE.
+    let passive = metab_energy::MuscleState {
+        fpe: 250.0,
+        ..state([0.9, 0.6, 0.088, 0.08, -0.3, 700.0, 0.8])
+    };
+    let fdp = expected(&bhargava_fd(), 35.0, 0.5, Some(2000.0), &passive);
+    assert_eq!(numbers(&out["batch_bhargava04_fd_passive"]), terms(&fdp));
+    let alpha = 0.16 * 0.8 * 2000.0 * 0.6 + 0.18 * (700.0 + 250.0);
+    assert!((fdp.sl_heat - alpha * 0.3 / 0.5).abs() < 1e-9, "{fdp:?}");
 }
 
 #[test]
@@ -159,4 +169,5 @@ fn c_program_gets_errors_naming_muscle_and_field() {
     assert!(out["error_model"].contains("model") && out["error_model"].contains('9'));
     assert!(out["error_fmax"].contains("muscle 0") && out["error_fmax"].contains("fmax_n"));
     assert!(out["error_ft"].contains("ft_percent") && out["error_ft"].contains("120"));
+    assert!(out["error_fpe"].contains("muscle 1") && out["error_fpe"].contains("fpe_n"));
 }

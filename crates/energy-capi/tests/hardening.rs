@@ -108,6 +108,7 @@ fn the_per_step_call_refuses_a_state_whose_rates_overflow() {
         vce_m_per_s: 1e308,
         fce_n: 100.0,
         fiso: 1.0,
+        fpe_n: 0.0,
     };
     let mut out = [ZERO];
     // SAFETY: model is live; state and out hold 1 element each.
@@ -148,6 +149,7 @@ fn counts_no_array_can_have_are_refused() {
         vce_m_per_s: 0.0,
         fce_n: 10.0,
         fiso: 1.0,
+        fpe_n: 0.0,
     }; 3];
     let mut out = [ZERO; 3];
     // SAFETY: model is live; the count is refused before states/out are touched.

@@ -436,6 +436,8 @@ impl<'m, P: PhysicsModel> GaitSim<'m, P> {
                 vce: &out.vce,
                 fce: &out.fce,
                 fiso: &out.fiso,
+                // The gait's muscles have no parallel elastic element.
+                fpe: None,
             };
             let mut r = LaneRates::default();
             model.muscle_energies().rates(&es, &mut r);

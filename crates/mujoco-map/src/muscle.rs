@@ -121,7 +121,7 @@ pub struct BadInput(pub &'static str, pub f64);
 /// One muscle's state and energy rates at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleSample {
-    /// The energy model's input (STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO).
+    /// The energy model's input (STIM, ACT, LCE, LCEOPT, VCE, FCE, FISO, FPE).
     pub state: MuscleState,
     /// Energy-rate breakdown, W/kg of muscle.
     pub rates: EnergyRates,
@@ -144,6 +144,7 @@ impl Default for MuscleSample {
                 vce: 0.0,
                 fce: 0.0,
                 fiso: 1.0,
+                fpe: 0.0,
             },
             rates: EnergyRates::default(),
             power_w: 0.0,
@@ -413,7 +414,7 @@ impl MappedMuscle {
             self.own_passive(length, l)
         };
         let fl = self.curve.force_length(l);
-        Some(self.muscle_state(ctrl, act, velocity, l, fl, passive - force))
+        Some(self.muscle_state(ctrl, act, velocity, l, fl, passive - force, passive))
     }
 
     /// Normalised fibre length L at an actuator length, as every sample computes it.
@@ -433,7 +434,10 @@ impl MappedMuscle {
         }
     }
 
-    /// The energy model's state from the inputs, L, FL and the unclamped FCE.
+    /// The energy model's state from the inputs, L, FL, the unclamped FCE and MuJoCo's
+    /// passive force (≤ 0, actuator force units): FPE is its magnitude, so BHARGAVA04's α
+    /// takes active + passive fibre force as OpenSim's probes do ([`MuscleState::fpe`]).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn muscle_state(
         &self,
@@ -443,6 +447,7 @@ impl MappedMuscle {
         l: f64,
         fl: f64,
         fce: f64,
+        passive: f64,
     ) -> MuscleState {
         MuscleState {
             stim: ctrl.clamp(0.0, 1.0),
@@ -452,6 +457,7 @@ impl MappedMuscle {
             vce: velocity,
             fce: fce.max(0.0),
             fiso: fl.clamp(0.0, 1.0),
+            fpe: (-passive).max(0.0),
         }
     }
 
@@ -489,7 +495,10 @@ impl MappedMuscle {
         let fce = passive - force;
         // (A few ULPs below 0 at zero activation is rounding, not a negative FL.)
         let clamped = fl < 0.0 || fce < -1e-9 * self.f0;
-        Ok((self.muscle_state(ctrl, act, velocity, l, fl, fce), clamped))
+        Ok((
+            self.muscle_state(ctrl, act, velocity, l, fl, fce, passive),
+            clamped,
+        ))
     }
 
     #[allow(clippy::too_many_arguments)]

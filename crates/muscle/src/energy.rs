@@ -24,6 +24,9 @@ pub fn energy_state(
         vce,
         fce,
         fiso,
+        // No parallel elastic element (passive effects are lumped at the joints): no
+        // passive fibre force for BHARGAVA04's α.
+        fpe: 0.0,
     }
 }
 

@@ -19,6 +19,7 @@ pub fn tetanic_state(p: &MuscleParams, lce: f64, v_rel: f64) -> MuscleState {
         vce: v_rel * p.lce_opt(),
         fce: fv.force(v_rel) * p.fmax(),
         fiso: fv.fiso(),
+        fpe: 0.0,
     }
 }
 

@@ -50,6 +50,7 @@ int main(void) {
     LAYOUT(MetabMuscleState, vce_m_per_s);
     LAYOUT(MetabMuscleState, fce_n);
     LAYOUT(MetabMuscleState, fiso);
+    LAYOUT(MetabMuscleState, fpe_n);
     LAYOUT(MetabRates, activation_heat);
     LAYOUT(MetabRates, maintenance_heat);
     LAYOUT(MetabRates, sl_heat);
@@ -77,9 +78,9 @@ int main(void) {
     /* A compiled model of three muscles, UMB10, smooth, one step of states. */
     MetabMuscle muscles[3] = {{20, 0.3, 0}, {50, 0.5, 0}, {65, 0.2, 0}};
     MetabMuscleState states[3] = {
-        {0.9, 0.6, 0.085, 0.08, -0.3, 800, 0.97},
-        {0.2, 0.5, 0.07, 0.08, 0.25, 1200, 1.0},
-        {0.0, 0.01, 0.08, 0.08, 0.0, 0, 1.0},
+        {0.9, 0.6, 0.085, 0.08, -0.3, 800, 0.97, 0},
+        {0.2, 0.5, 0.07, 0.08, 0.25, 1200, 1.0, 0},
+        {0.0, 0.01, 0.08, 0.08, 0.0, 0, 1.0, 0},
     };
     MetabOptions umb10;
     metab_options_default(&umb10);
@@ -133,6 +134,27 @@ int main(void) {
     CHECK(metab_energy_rates(&fd, 35, 0.5, 2000, 0.9, 0.6, 0.088, 0.08, -0.3, 700, 0.8, &r) ==
           METAB_OK);
     print_rates("single_bhargava04_fd", &r);
+
+    /* The same state through the model functions, without and with a passive fibre force
+     * of 250 N: the first is the single call's, the second's shortening heat has
+     * alpha = 0.16 FISO FMAX ACT + 0.18 (FCE + FPE). */
+    MetabMuscle fd_muscle = {35, 0.5, 2000};
+    MetabMuscleState fd_states[2] = {
+        {0.9, 0.6, 0.088, 0.08, -0.3, 700, 0.8, 0},
+        {0.9, 0.6, 0.088, 0.08, -0.3, 700, 0.8, 250},
+    };
+    MetabRates fd_out[2];
+    MetabMuscle fd_muscles[2] = {fd_muscle, fd_muscle};
+    CHECK(metab_energy_rates_batch(&fd, fd_muscles, fd_states, 2, fd_out) == METAB_OK);
+    CHECK(memcmp(&fd_out[0], &r, sizeof r) == 0);
+    CHECK(fd_out[1].work_rate == fd_out[0].work_rate);
+    CHECK(fd_out[1].sl_heat > fd_out[0].sl_heat);
+    print_rates("batch_bhargava04_fd_passive", &fd_out[1]);
+    fd_states[1].fpe_n = -1;
+    CHECK(metab_energy_rates_batch(&fd, fd_muscles, fd_states, 2, fd_out) ==
+          METAB_ERROR_INVALID_ARGUMENT);
+    printf("error_fpe %s\n", metab_last_error());
+    CHECK(strstr(metab_last_error(), "muscle 1") && strstr(metab_last_error(), "fpe_n"));
 
     printf("failures %d\n", failures);
     return failures == 0 ? 0 : 1;

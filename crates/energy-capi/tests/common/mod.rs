@@ -62,7 +62,7 @@ pub fn terms(r: &EnergyRates) -> [f64; 5] {
     ]
 }
 
-/// State from `[stim, act, lce, lce_opt, vce, fce, fiso]`.
+/// State from `[stim, act, lce, lce_opt, vce, fce, fiso]`, no passive force (FPE = 0).
 pub fn state(v: [f64; 7]) -> MuscleState {
     MuscleState {
         stim: v[0],
@@ -72,6 +72,7 @@ pub fn state(v: [f64; 7]) -> MuscleState {
         vce: v[4],
         fce: v[5],
         fiso: v[6],
+        fpe: 0.0,
     }
 }
 
