@@ -65,4 +65,41 @@ def rates_on_arrays_match_the_energy_crate():
         raise AssertionError("umb99 accepted")
 
 
+@check
+def passive_fibre_force_enters_bhargava04_alpha_only():
+    import metab_mujoco
+    # 0.6 of 700 N active plus 250 N passive, shortening at 0.3 m/s, FMAX 2000 N, 0.5 kg.
+    n = 4
+    one = np.ones(n)
+    state = dict(stim=0.9 * one, act=0.6 * one, lce=0.104 * one, lce_opt=0.08 * one,
+                 vce=-0.3 * one, fce=700 * one, fiso=0.8 * one)
+    fpe = 250 * one
+    for model, alpha, alpha0 in [
+        ("bhargava04", 0.25 * 950, 0.25 * 700),
+        ("bhargava04-force-dependent", 0.16 * 0.8 * 2000 * 0.6 + 0.18 * 950,
+         0.16 * 0.8 * 2000 * 0.6 + 0.18 * 700),
+    ]:
+        r0 = metab_mujoco.rates(35.0, 0.5, **state, model=model, fmax_n=2000.0)
+        r = metab_mujoco.rates(35.0, 0.5, **state, model=model, fmax_n=2000.0, fpe=fpe)
+        assert np.allclose(r["sl"], alpha * 0.3 / 0.5, rtol=1e-12), (model, r["sl"])
+        assert np.allclose(r0["sl"], alpha0 * 0.3 / 0.5, rtol=1e-12), (model, r0["sl"])
+        assert np.array_equal(r["work"], r0["work"])
+    for model in ["umb03", "umb10", "uchida16"]:
+        r0 = metab_mujoco.rates(35.0, 0.5, **state, model=model)
+        r = metab_mujoco.rates(35.0, 0.5, **state, model=model, fpe=fpe)
+        assert all(np.array_equal(r[k], r0[k]) for k in r), model
+    try:
+        metab_mujoco.rates(35.0, 0.5, **state, model="bhargava04", fpe=[1.0])
+    except ValueError as e:
+        assert "fpe" in str(e), e
+    else:
+        raise AssertionError("a short fpe accepted")
+    try:
+        metab_mujoco.rates(35.0, 0.5, **state, model="bhargava04", fpe=-1 * one)
+    except ValueError as e:
+        assert "fpe_n" in str(e), e
+    else:
+        raise AssertionError("a negative fpe accepted")
+
+
 finish()

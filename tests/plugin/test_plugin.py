@@ -308,6 +308,14 @@ def fast_variant_equals_the_acceleration_stage_one():
         assert worst <= 1e-12, (integrator, worst)
         e = d.plugin_state
         assert e[0] > 0 and abs(e[0] - e[1]) <= 1e-12 * e[0], (integrator, e)
+    # BHARGAVA04 reads MuJoCo's passive force (its α takes active + passive fibre force):
+    # the fast variant's (-bias) is the mapping's.
+    for model in ("bhargava04", "bhargava04-force-dependent"):
+        config = cfg(terms="true", model=model)
+        m = mujoco.MjModel.from_xml_string(both_variants_xml(arm_plain(), config))
+        d = mujoco.MjData(m)
+        worst = compare_variants(m, d, 500)
+        assert worst <= 1e-12, (model, worst)
 
 
 @check

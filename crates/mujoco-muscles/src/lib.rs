@@ -7,8 +7,10 @@
 //!
 //! * fibre length and velocity from `actuator_length`/`actuator_velocity` and the
 //!   muscle's gain parameters (L0 from `lengthrange` and `range`), FISO from MuJoCo's own
-//!   force-length curve, FCE from `actuator_force` (less MuJoCo's passive force), STIM
-//!   from `ctrl`, ACT from `act` ([`muscle`] has the formulas and MuJoCo 2.2.2's quirks);
+//!   force-length curve, FCE from `actuator_force` (less MuJoCo's passive force), the
+//!   passive fibre force FPE from MuJoCo's passive force (BHARGAVA04's α takes
+//!   FCE + FPE, as OpenSim's probes do; no other model reads it), STIM from `ctrl`, ACT
+//!   from `act` ([`muscle`] has the formulas and MuJoCo 2.2.2's quirks);
 //! * %FT and mass (or specific tension) per actuator from a small TOML file
 //!   ([`MuscleFile`]); defaults with a warning when it is missing;
 //! * the velocity basis ([`VmaxBasis`]): how MuJoCo's `vmax` (default 1.5 L0/s) relates

@@ -21,6 +21,9 @@
 //!   i.e. `actuator_force` without MuJoCo's passive (parallel elastic) force, whose work is
 //!   stored elastic energy, not metabolic. Clamped at 0 where MuJoCo 2.2.2's negative FL
 //!   makes it push;
+//! * FPE = MuJoCo's passive force `−mju_muscleBias` (≥ 0): BHARGAVA04's shortening-heat
+//!   coefficient α takes FCE + FPE, as OpenSim's Bhargava2004 probes do; the work rate
+//!   and the other models use FCE alone;
 //! * STIM = `ctrl` and ACT = `act`, both clamped to [0, 1] as MuJoCo's muscle dynamics
 //!   clamps them.
 //!

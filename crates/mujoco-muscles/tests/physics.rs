@@ -215,6 +215,60 @@ fn the_vmax_basis_scales_shortening_heat_by_12_over_vmax_and_nothing_else() {
     assert_eq!(a, b);
 }
 
+/// BHARGAVA04's α takes MuJoCo's passive force with the active one (OpenSim's convention):
+/// each sample's FPE is MuJoCo's passive force, and over poses where it acts the
+/// shortening heat is that of FCE + FPE, not of FCE alone.
+#[test]
+fn bhargava04_alpha_takes_mujocos_passive_force() {
+    let model = arm();
+    let mut file = arm_file();
+    file.energy.model = EnergyModel::BHARGAVA04;
+    let set = MuscleSet::new(&model, &file).unwrap();
+    let mut data = Data::new(&model).unwrap();
+    let mut samples = Vec::new();
+    let mut with_passive = 0;
+    for i in 0..25 {
+        let q_sh = (-45.0 + 155.0 * i as f64 / 24.0).to_radians();
+        let q_el = (140.0 * ((i * 7) % 25) as f64 / 24.0).to_radians();
+        data.qpos_mut().copy_from_slice(&[q_sh, q_el]);
+        data.qvel_mut()
+            .copy_from_slice(&[if i % 2 == 0 { 3.0 } else { -3.0 }, -2.0]);
+        data.act_mut().fill(0.6);
+        data.forward().unwrap();
+        set.evaluate(&data, &mut samples).unwrap();
+        for (m, s) in set.muscles().iter().zip(&samples) {
+            let passive = -m.passive_force(data.actuator_length()[m.id]);
+            assert!(
+                (s.state.fpe - passive).abs() <= 1e-12 * (1.0 + passive),
+                "{}: FPE {} vs MuJoCo's {passive}",
+                m.name,
+                s.state.fpe
+            );
+            let e = m.mapping().energy();
+            assert_eq!(s.rates, e.rates(&s.state));
+            let active_only = e.rates(&metab_energy::MuscleState {
+                fpe: 0.0,
+                ..s.state
+            });
+            if s.state.fpe > 1.0 && s.state.vce < -1e-3 {
+                // α = 0.25·(FCE + FPE): the difference is 0.25·FPE·|VCE| per kg.
+                let mass = s.power_w / s.rates.total;
+                let extra = 0.25 * s.state.fpe * -s.state.vce / mass;
+                assert!(
+                    (s.rates.sl_heat - active_only.sl_heat - extra).abs() <= 1e-9 * extra,
+                    "{}: {} - {} vs {extra}",
+                    m.name,
+                    s.rates.sl_heat,
+                    active_only.sl_heat
+                );
+                with_passive += 1;
+            }
+            assert_eq!(s.rates.work_rate, active_only.work_rate);
+        }
+    }
+    assert!(with_passive >= 5, "{with_passive} shortening samples under passive force");
+}
+
 #[test]
 fn other_actuators_are_left_out_and_activations_indexed_past_them() {
     let model = arm_with_motor();

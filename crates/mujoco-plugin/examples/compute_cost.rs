@@ -85,6 +85,7 @@ fn rates_only() -> f64 {
                 vce: -0.05 + 0.1 * x,
                 fce: 20.0 + 50.0 * x,
                 fiso: 0.9,
+                fpe: 0.0,
             }
         })
         .collect();

@@ -448,6 +448,9 @@ impl Instance {
             vce: &x.vce,
             fce: &x.fce,
             fiso: &x.fiso,
+            // MuJoCo's passive force (0 where a muscle has none), so BHARGAVA04's α takes
+            // active + passive fibre force as OpenSim's probes do.
+            fpe: Some(&x.fpe),
         };
         lanes.rates(&lane_states, rates);
         for (lane, m) in group.iter().enumerate() {
@@ -529,6 +532,7 @@ pub(crate) struct Lanes {
     pub vce: [f64; LANES],
     pub fce: [f64; LANES],
     pub fiso: [f64; LANES],
+    pub fpe: [f64; LANES],
 }
 
 impl Lanes {
@@ -541,6 +545,7 @@ impl Lanes {
         vce: [0.0; LANES],
         fce: [0.0; LANES],
         fiso: [1.0; LANES],
+        fpe: [0.0; LANES],
     };
 
     /// Stores one muscle's state in `lane`.
@@ -553,6 +558,7 @@ impl Lanes {
         self.vce[lane] = s.vce;
         self.fce[lane] = s.fce;
         self.fiso[lane] = s.fiso;
+        self.fpe[lane] = s.fpe;
     }
 }
 
@@ -691,6 +697,48 @@ mod tests {
             e.to_string().contains("attribute `mass`: actuator `q`"),
             "{e}"
         );
+    }
+
+    /// BHARGAVA04's α takes MuJoCo's passive force with the active one (OpenSim's
+    /// convention): the plugin's power of a stretched, shortening muscle is the mapping's
+    /// sample with FPE, not the one without.
+    #[test]
+    fn bhargava04_alpha_takes_mujocos_passive_force() {
+        for kind in ["bhargava04", "bhargava04-force-dependent"] {
+            let inst = Instance::new(&config(&[("model", kind)]), &model()).unwrap();
+            // Muscle b stretched to L = 1.15 (MuJoCo's passive force acts), shortening.
+            let (ctrl, act) = ([1.0, 0.5, 0.8], [0.4, 0.7]);
+            let (length, velocity, force) = ([0.0, 0.115, 0.14], [0.0, -0.05, -0.03], -80.0);
+            let mut out = vec![0.0; inst.dim()];
+            inst.compute(
+                &ctrl,
+                &act,
+                &length,
+                &velocity,
+                &[3.0, -50.0, force],
+                0.0,
+                &mut out,
+            );
+            let b = &inst.maps[1];
+            let mut sample = MuscleSample::default();
+            b.sample_into(0.8, 0.7, 0.14, -0.03, force, &mut sample)
+                .unwrap();
+            let passive = -b.passive_force(0.14);
+            assert!(passive > 10.0, "{passive}");
+            assert_eq!(sample.state.fpe, passive);
+            assert!((out[3] - sample.power_w).abs() <= 1e-12 * sample.power_w, "{kind}");
+            let mass = sample.power_w / sample.rates.total;
+            let active_only = b.energy().rates(&MuscleState {
+                fpe: 0.0,
+                ..sample.state
+            });
+            assert!(
+                out[3] - active_only.total * mass > 1e-3,
+                "{kind}: {} vs {}",
+                out[3],
+                active_only.total * mass
+            );
+        }
     }
 
     #[test]

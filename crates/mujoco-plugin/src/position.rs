@@ -314,7 +314,8 @@ impl FastModel {
     /// at 0, which the caller gives without calling this). Each state is
     /// [`metab_mujoco_map::MappedMuscle::lane_state`]'s from those values (within
     /// rounding), with the normalised length and FL shared by the force and the state,
-    /// and FCE = bias − force (the active force, unless `forcerange` clips it).
+    /// FCE = bias − force (the active force, unless `forcerange` clips it) and FPE = −bias
+    /// (MuJoCo's passive force).
     ///
     /// # Safety
     /// `first + n` ≤ the number of muscles, `n` ≤ [`LANES`]; `d` must be read from
@@ -373,6 +374,7 @@ impl FastModel {
             x.vce[i] = velocity[i];
             x.fce[i] = (bias - force).max(0.0);
             x.fiso[i] = fl.clamp(0.0, 1.0);
+            x.fpe[i] = (-bias).max(0.0);
         }
     }
 }

@@ -11,9 +11,11 @@ use crate::config::Config;
 /// (activation, maintenance, shortening/lengthening heat, CE work, total).
 ///
 /// `model` and `aerobic_factor` as the plugin's attributes; `fmax_n` is needed by
-/// `bhargava04-force-dependent` only (0 = not given).
+/// `bhargava04-force-dependent` only (0 = not given). `fpe` is the passive fibre force of
+/// each state, N (`None`: 0 in every state); only BHARGAVA04 reads it, its α then taking
+/// `fce + fpe` as OpenSim's Bhargava2004 probes do.
 #[pyfunction]
-#[pyo3(signature = (ft_percent, mass_kg, stim, act, lce, lce_opt, vce, fce, fiso, model = "umb03", aerobic_factor = 1.5, fmax_n = 0.0))]
+#[pyo3(signature = (ft_percent, mass_kg, stim, act, lce, lce_opt, vce, fce, fiso, model = "umb03", aerobic_factor = 1.5, fmax_n = 0.0, fpe = None))]
 #[allow(clippy::too_many_arguments)]
 fn rates(
     ft_percent: f64,
@@ -28,6 +30,7 @@ fn rates(
     model: &str,
     aerobic_factor: f64,
     fmax_n: f64,
+    fpe: Option<Vec<f64>>,
 ) -> PyResult<[Vec<f64>; 5]> {
     let bad = |e: String| PyValueError::new_err(e);
     let s = aerobic_factor.to_string();
@@ -56,6 +59,11 @@ fn rates(
             return Err(bad(format!("`{name}` has {} values, `stim` {n}", v.len())));
         }
     }
+    if let Some(v) = &fpe {
+        if v.len() != n {
+            return Err(bad(format!("`fpe` has {} values, `stim` {n}", v.len())));
+        }
+    }
     let mut out: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
     for i in 0..n {
         let state = MuscleState {
@@ -66,6 +74,7 @@ fn rates(
             vce: vce[i],
             fce: fce[i],
             fiso: fiso[i],
+            fpe: fpe.as_ref().map_or(0.0, |f| f[i]),
         };
         state
             .validate()

@@ -34,13 +34,20 @@ def load():
 
 
 def rates(ft_percent, mass_kg, stim, act, lce, lce_opt, vce, fce, fiso,
-          model="umb03", aerobic_factor=1.5, fmax_n=0.0):
+          model="umb03", aerobic_factor=1.5, fmax_n=0.0, fpe=None):
     """Energy rates (W/kg) of one muscle over arrays of states (SI units, vce < 0 while
     shortening). Returns a dict of numpy arrays: activation, maintenance, sl, work, total.
+
+    `fpe` (optional) is the passive fibre force of each state, N; only the bhargava04
+    models read it (their shortening-heat coefficient takes fce + fpe, as OpenSim's
+    Bhargava2004 probes do). None means 0.
     """
-    cols = [np.ascontiguousarray(x, dtype=np.float64).ravel().tolist()
-            for x in (stim, act, lce, lce_opt, vce, fce, fiso)]
+    def col(x):
+        return np.ascontiguousarray(x, dtype=np.float64).ravel().tolist()
+
+    cols = [col(x) for x in (stim, act, lce, lce_opt, vce, fce, fiso)]
     out = _native.rates(ft_percent, mass_kg, *cols, model=model,
-                        aerobic_factor=aerobic_factor, fmax_n=fmax_n)
+                        aerobic_factor=aerobic_factor, fmax_n=fmax_n,
+                        fpe=None if fpe is None else col(fpe))
     return dict(zip(["activation", "maintenance", "sl", "work", "total"],
                     (np.asarray(o) for o in out)))
