@@ -11,8 +11,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Version of this ABI (structs, functions and codes); bumped on any incompatible change.
-#define METAB_ABI_VERSION 1
+// Version of this ABI (structs, functions and codes); bumped on any incompatible change
+// (2: `MetabMuscleState` gained `fpe_n`).
+#define METAB_ABI_VERSION 2
 
 // Status: success.
 #define METAB_OK 0
@@ -126,6 +127,11 @@ typedef struct MetabMuscleState {
   double fce_n;
   // Normalised isometric force at the current length FISO, 0–1.
   double fiso;
+  // Passive fibre force FPE (parallel elastic element), N (≥ 0); 0 when the muscle has
+  // none or it is not known. Only BHARGAVA04 reads it: its shortening-heat coefficient
+  // α then takes the fibre force `fce_n + fpe_n`, as OpenSim's Bhargava2004 probes do
+  // (the work rate stays that of `fce_n`).
+  double fpe_n;
 } MetabMuscleState;
 
 #ifdef __cplusplus
@@ -141,6 +147,8 @@ int32_t metab_options_default(struct MetabOptions *out);
 // Energy-rate breakdown of one muscle state from plain numbers, into `*out`.
 //
 // `opts` may be NULL for the defaults (exact UMB03, S = 1.5). `fmax_n` is 0 when not known.
+// No passive fibre force is given (FPE = 0); pass it in `MetabMuscleState::fpe_n` to
+// [`metab_model_rates`] or [`metab_energy_rates_batch`].
 // Every value is checked; on error `*out` is untouched and [`metab_last_error`] names the
 // field.
 //

@@ -61,6 +61,13 @@ fn python_ctypes_gets_the_energy_crates_numbers_and_errors() {
             assert_eq!(nums(r), terms(&want), "muscle {i}");
         }
     }
+    let passive = metab_energy::MuscleState {
+        fpe: 250.0,
+        ..state([0.9, 0.6, 0.104, 0.08, -0.3, 700.0, 0.8])
+    };
+    let bhargava = EnergyOptions::default().with_model(EnergyModel::BHARGAVA04);
+    let want = expected(&bhargava, 35.0, 0.5, None, &passive);
+    assert_eq!(nums(&v["bhargava04_passive"]), terms(&want));
     let err = v["error_nan"].as_str().unwrap();
     assert!(err.contains("muscle 2") && err.contains("fce_n"), "{err}");
 }

@@ -40,6 +40,7 @@ class MetabMuscleState(C.Structure):
         ("vce_m_per_s", C.c_double),
         ("fce_n", C.c_double),
         ("fiso", C.c_double),
+        ("fpe_n", C.c_double),
     ]
 
 
@@ -58,6 +59,7 @@ METAB_ERROR_NULL_POINTER = 1
 METAB_ERROR_INVALID_ARGUMENT = 2
 METAB_ERROR_LENGTH_MISMATCH = 3
 METAB_MODEL_UCHIDA16 = 2
+METAB_MODEL_BHARGAVA04 = 3
 
 
 def load(path):
@@ -135,6 +137,7 @@ def main():
                 0.3 * math.sin(phase),
                 1000 * (0.5 + 0.5 * math.sin(phase)),
                 1.0,
+                0.0,
             )
         check(lib.metab_model_rates(model, states, n, rates) == METAB_OK, "model_rates")
         if k % 10 == 0:
@@ -163,6 +166,20 @@ def main():
         "length status",
     )
     check(lib.metab_model_rates(model, None, n, rates) == METAB_ERROR_NULL_POINTER, "null")
+    lib.metab_model_free(model)
+
+    # BHARGAVA04 with a passive fibre force: alpha = 0.25 (FCE + FPE) while shortening.
+    bhargava = MetabOptions()
+    lib.metab_options_default(C.byref(bhargava))
+    bhargava.model = METAB_MODEL_BHARGAVA04
+    muscle = (MetabMuscle * 1)(MetabMuscle(35, 0.5, 0))
+    model = lib.metab_model_new(C.byref(bhargava), muscle, 1)
+    check(model is not None, "bhargava model_new")
+    state = (MetabMuscleState * 1)(MetabMuscleState(0.9, 0.6, 0.104, 0.08, -0.3, 700, 0.8, 250))
+    passive = (MetabRates * 1)()
+    check(lib.metab_model_rates(model, state, 1, passive) == METAB_OK, "bhargava rates")
+    check(abs(passive[0].sl_heat - 0.25 * 950 * 0.3 / 0.5) < 1e-9, "alpha of fce + fpe")
+    out["bhargava04_passive"] = terms(passive[0])
     lib.metab_model_free(model)
 
     out["failures"] = failures
