@@ -449,7 +449,8 @@ fn passive_fibre_force_is_checked_and_defaults_to_zero() {
         assert!(e.to_string().contains("fpe_n"), "{bad}: {e}");
     }
     // A JSON state without `fpe` has none.
-    let json = r#"{"stim":0.5,"act":0.5,"lce":0.096,"lce_opt":0.08,"vce":-0.08,"fce":100.0,"fiso":0.9}"#;
+    let json =
+        r#"{"stim":0.5,"act":0.5,"lce":0.096,"lce_opt":0.08,"vce":-0.08,"fce":100.0,"fiso":0.9}"#;
     let parsed: MuscleState = serde_json::from_str(json).unwrap();
     assert_eq!(parsed.fpe, 0.0);
     assert!(parsed.validate().is_ok());

@@ -266,7 +266,10 @@ fn bhargava04_alpha_takes_mujocos_passive_force() {
             assert_eq!(s.rates.work_rate, active_only.work_rate);
         }
     }
-    assert!(with_passive >= 5, "{with_passive} shortening samples under passive force");
+    assert!(
+        with_passive >= 5,
+        "{with_passive} shortening samples under passive force"
+    );
 }
 
 #[test]

@@ -726,7 +726,10 @@ mod tests {
             let passive = -b.passive_force(0.14);
             assert!(passive > 10.0, "{passive}");
             assert_eq!(sample.state.fpe, passive);
-            assert!((out[3] - sample.power_w).abs() <= 1e-12 * sample.power_w, "{kind}");
+            assert!(
+                (out[3] - sample.power_w).abs() <= 1e-12 * sample.power_w,
+                "{kind}"
+            );
             let mass = sample.power_w / sample.rates.total;
             let active_only = b.energy().rates(&MuscleState {
                 fpe: 0.0,
