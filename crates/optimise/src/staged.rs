@@ -114,10 +114,12 @@ pub enum StepTimeRule {
 
 /// σ₀ of the cost-of-transport stage (3), unit-box units. 0.03: on the body with Riener &
 /// Edrich's passive moments (`models/gait2d-re99.xml`) at T 0.55 s, seed 7, the stage with
-/// σ₀ 0.1 never improved on its start in 75,619 evaluations (CoT 8.01 J/(kg·m): almost
+/// σ₀ 0.1 never improved on its start in 75,619 evaluations (CoT stuck at 8.01: almost
 /// every sample of the first generations fell, and CMA-ES settled elsewhere) while σ₀ 0.03
-/// went to 3.57 (seed 7) and 3.22 (seed 3). Until 2026-12-25 it was 0.1 (the gait shipped
-/// before then, on `models/gait2d.xml`, was found with 0.1).
+/// found the shipped gait (`models/walk-1.2.json`, seed 7: CoT 3.57). What other seeds
+/// find with it is recorded in `models/walk-1.2-seeds` (run and re-derived by
+/// `tests/seed_records.rs`). Until 2026-12-25 it was 0.1 (the gait shipped before then, on
+/// `models/gait2d.xml`, was found with 0.1).
 pub const COT_STAGE_SIGMA0: f64 = 0.03;
 
 /// Step time of people at 1.3 m/s, s: preferred stride rate 54.3 strides/min (Umberger &
