@@ -725,7 +725,8 @@ mod tests {
                 .unwrap();
             let passive = -b.passive_force(0.14);
             assert!(passive > 10.0, "{passive}");
-            assert_eq!(sample.state.fpe, passive);
+            // (the curve's passive force and the bias formula's agree to rounding)
+            assert!((sample.state.fpe - passive).abs() <= 1e-12 * passive);
             assert!(
                 (out[3] - sample.power_w).abs() <= 1e-12 * sample.power_w,
                 "{kind}"
