@@ -359,7 +359,15 @@ fn run_simulate(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         )?;
     }
     if let Some(g) = &r.gait {
-        write!(out, "{g}")?;
+        // the metrics' table, under a heading that says how they were taken
+        let text = g.to_string();
+        let body = text.split_once('\n').map_or("", |(_, rest)| rest);
+        writeln!(
+            out,
+            "  gait (right strides after {:.0} s, stride-averaged):",
+            r.settle_s
+        )?;
+        write!(out, "{body}")?;
     }
     Ok(ExitCode::SUCCESS)
 }
