@@ -81,6 +81,10 @@ pub fn run(a: PlotArgs) -> anyhow::Result<ExitCode> {
 /// A log without a walking simulation or without the channels the figures need, or a
 /// file that cannot be written.
 pub fn write_plots(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    // none of them may be the log itself (refused before any is written)
+    for name in FILES {
+        metab_runlog::check_output(&dir.join(name), &[&log.path])?;
+    }
     let config = walk_log::walk_config(log)?;
     log.require(&[
         Topic::JointState,
@@ -103,7 +107,7 @@ pub fn write_plots(log: &RunLog, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (name, svg) in FILES.iter().zip(figures) {
         let path = dir.join(name);
-        write_to_file(&path, |w| Ok(w.write_all(svg.as_bytes())?))
+        write_to_file(&path, &[&log.path], |w| Ok(w.write_all(svg.as_bytes())?))
             .with_context(|| format!("cannot write {}", path.display()))?;
         written.push(path);
     }

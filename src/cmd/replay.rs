@@ -188,8 +188,8 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<ExitCode> {
             ExportFormat::Mot => out_dir.join(format!("{stem}.mot")),
         };
         match f {
-            ExportFormat::Csv => write_to_file(&path, |w| write_joint_csv(&log, w)),
-            ExportFormat::Mot => write_to_file(&path, |w| {
+            ExportFormat::Csv => write_to_file(&path, &[&log.path], |w| write_joint_csv(&log, w)),
+            ExportFormat::Mot => write_to_file(&path, &[&log.path], |w| {
                 write_mot(&log, &stem, &mot_columns(a.mot_convention), w)
             }),
         }

@@ -136,11 +136,11 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &args.out {
         let json_path = dir.join("reproduce.json");
         let text = serde_json::to_string_pretty(&json).context("serialising the results")? + "\n";
-        metab_runlog::export::write_to_file(&json_path, |w| Ok(w.write_all(text.as_bytes())?))
+        metab_runlog::export::write_to_file(&json_path, &[], |w| Ok(w.write_all(text.as_bytes())?))
             .with_context(|| format!("cannot write {}", json_path.display()))?;
         let md_path = dir.join("report.md");
         let md = super::reproduce_walk::markdown(&result.report);
-        metab_runlog::export::write_to_file(&md_path, |w| Ok(w.write_all(md.as_bytes())?))
+        metab_runlog::export::write_to_file(&md_path, &[], |w| Ok(w.write_all(md.as_bytes())?))
             .with_context(|| format!("cannot write {}", md_path.display()))?;
         let mut plots = result.write_plots(dir).context("writing plots")?;
         if let Some(fig) = &curve_fig {

@@ -113,6 +113,7 @@ mod data;
 mod error;
 mod guard;
 mod kind;
+mod mjcf;
 mod model;
 mod precheck;
 mod vfs;
@@ -126,6 +127,7 @@ pub use contact::Contact;
 pub use data::{Data, Energy, MemoryUse};
 pub use error::{Error, Result};
 pub use kind::ObjKind;
+pub use mjcf::{Mjcf, MAX_INCLUDE_DEPTH};
 pub use model::{JointKind, MemorySizes, Model};
 pub use warning::{Warning, WarningStat};
 

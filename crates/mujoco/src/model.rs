@@ -16,6 +16,7 @@ use crate::actuator::{
 use crate::error::{Error, Result};
 use crate::guard::{self, buf_to_string, MSG_SIZE};
 use crate::kind::ObjKind;
+use crate::mjcf::Mjcf;
 use crate::vfs::{AddError, Vfs};
 
 /// Serialises model loading. MuJoCo 2.2.2's `mj_loadXML` already holds a global mutex around
@@ -63,53 +64,101 @@ unsafe impl Sync for Model {}
 impl Model {
     /// Load and compile an MJCF (or URDF) file.
     ///
+    /// The file and every file it includes are checked first ([`Mjcf::read`]: parsed as
+    /// XML, numbers MuJoCo 2.2 hangs on refused), and the model is compiled from the text
+    /// with its includes spliced in, each resolved against the folder of the file that
+    /// includes it, so the working directory does not matter.
+    ///
     /// # Errors
-    /// [`Error::Version`] if libmujoco is not 2.2.2; [`Error::Load`] with MuJoCo's message if
-    /// the file is missing, malformed or does not compile.
+    /// [`Error::Version`] if libmujoco is not 2.2.2; [`Error::Load`] if the file is
+    /// missing, malformed, refused by the check, or does not compile (MuJoCo's message).
     pub fn from_xml_file(path: impl AsRef<Path>) -> Result<Model> {
         let path = path.as_ref();
-        let origin = path.display().to_string();
-        let c_path = CString::new(path.as_os_str().as_bytes()).map_err(|_| Error::Load {
-            origin: origin.clone(),
-            message: "path contains a NUL byte".into(),
-        })?;
-        // a file that cannot be read (or is not text) is left to MuJoCo's own message
-        if let Ok(text) = std::fs::read_to_string(path) {
-            if let Some(message) = crate::precheck::refuse(&text) {
-                return Err(Error::Load { origin, message });
-            }
+        // a file that is not text is left to MuJoCo's own message
+        if std::fs::read_to_string(path).is_err() {
+            let origin = path.display().to_string();
+            let c_path = CString::new(path.as_os_str().as_bytes()).map_err(|_| Error::Load {
+                origin: origin.clone(),
+                message: "path contains a NUL byte".into(),
+            })?;
+            return Model::load(&c_path, None, origin);
         }
-        Model::load(&c_path, None, origin)
+        Model::from_mjcf(&Mjcf::read(path)?)
+    }
+
+    /// Compile a checked MJCF ([`Mjcf`]): its text through MuJoCo's virtual file system,
+    /// named as its main file, so that asset files (meshes, textures) resolve against that
+    /// file's folder as they would from the file itself.
+    ///
+    /// # Errors
+    /// As [`Model::from_xml_file`].
+    pub fn from_mjcf(mjcf: &Mjcf) -> Result<Model> {
+        let origin = mjcf.origin().to_owned();
+        let load_err = |message: String| Error::Load {
+            origin: origin.clone(),
+            message,
+        };
+        if mjcf.text().trim().is_empty() {
+            return Err(load_err("empty MJCF".into()));
+        }
+        guard::check_version()?;
+        let (vfs_name, filename) = match mjcf.path() {
+            Some(p) => {
+                let name = p
+                    .file_name()
+                    .ok_or_else(|| load_err("the path has no file name".into()))?;
+                let c = |b: &[u8]| {
+                    CString::new(b).map_err(|_| load_err("path contains a NUL byte".into()))
+                };
+                (c(name.as_bytes())?, c(p.as_os_str().as_bytes())?)
+            }
+            None => (STRING_MODEL_NAME.to_owned(), STRING_MODEL_NAME.to_owned()),
+        };
+        let mut vfs = Vfs::new();
+        vfs.add(&vfs_name, mjcf.text().as_bytes())
+            .map_err(|e| {
+                load_err(match e {
+                    AddError::TooLarge => "MJCF longer than 2 GiB".into(),
+                    AddError::Refused(m) => m,
+                })
+            })?;
+        Model::load(&filename, Some(&vfs), origin)
     }
 
     /// Load and compile an MJCF model given as a string, through MuJoCo's virtual file system
-    /// (MuJoCo 2.2 has no string loader). Files the model includes are looked up on disk
+    /// (MuJoCo 2.2 has no string loader). Files the model includes are read (and checked)
     /// relative to the working directory.
     ///
     /// # Errors
     /// As [`Model::from_xml_file`]; an empty (or all-whitespace) string is an [`Error::Load`].
     pub fn from_xml_str(xml: &str) -> Result<Model> {
-        let origin = "<string>".to_owned();
+        let origin = "<string>";
         if xml.trim().is_empty() {
             return Err(Error::Load {
-                origin,
+                origin: origin.into(),
                 message: "empty MJCF string".into(),
             });
         }
-        if let Some(message) = crate::precheck::refuse(xml) {
-            return Err(Error::Load { origin, message });
+        Model::from_mjcf(&Mjcf::from_text(xml, Path::new(""), origin)?)
+    }
+
+    /// Sets the simulation timestep (`opt.timestep`) of a model not yet shared, as
+    /// `<option timestep>` would have (for timestep studies; issue #26, item 6).
+    ///
+    /// # Errors
+    /// [`Error::Load`] (naming the value) if `timestep_s` is not finite and > 0.
+    pub fn set_timestep(&mut self, timestep_s: f64) -> Result<()> {
+        if !(timestep_s.is_finite() && timestep_s > 0.0) {
+            return Err(Error::Load {
+                origin: "--timestep".into(),
+                message: format!("the timestep {timestep_s} s must be finite and > 0"),
+            });
         }
-        guard::check_version()?;
-        let mut vfs = Vfs::new();
-        vfs.add(STRING_MODEL_NAME, xml.as_bytes())
-            .map_err(|e| Error::Load {
-                origin: origin.clone(),
-                message: match e {
-                    AddError::TooLarge => "MJCF string longer than 2 GiB".into(),
-                    AddError::Refused(m) => m,
-                },
-            })?;
-        Model::load(STRING_MODEL_NAME, Some(&vfs), origin)
+        // SAFETY: self.raw is a valid mjModel owned by self; `&mut self` means no other
+        // reference to it exists (a shared Model is behind an Arc and cannot be borrowed
+        // mutably), so writing one plain f64 field cannot race with MuJoCo reading it.
+        unsafe { self.raw.as_mut().opt.timestep = timestep_s };
+        Ok(())
     }
 
     fn load(filename: &CStr, vfs: Option<&Vfs>, origin: String) -> Result<Model> {

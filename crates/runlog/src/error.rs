@@ -118,6 +118,9 @@ pub enum RunLogError {
         /// The channels not declared.
         missing: Vec<Topic>,
     },
+    /// The output path is refused (an input, or a device or other non-regular file).
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// A command needs messages on a channel that has none.
     #[error("{path} has no {topic} messages{}", if *.complete { "" } else { " (the file is incomplete)" })]
     NoMessages {
@@ -156,6 +159,9 @@ pub enum ExportError {
         #[source]
         source: std::io::Error,
     },
+    /// The output path is refused (an input, or a device or other non-regular file).
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// The log has no joint states.
     #[error("the run log has no /joint_state messages to export")]
     NoJointStates,

@@ -11,16 +11,21 @@ use crate::records::JointState;
 /// Creates the file at `path` through `write` without ever leaving it half written: the
 /// output goes to a sibling `.partial` file that is renamed onto `path` only when `write`
 /// succeeds, and removed when it fails, so an earlier file at `path` stays whole. For
-/// example `write_to_file(path, |w| write_joint_csv(&log, w))`.
+/// example `write_to_file(path, &[&log.path], |w| write_joint_csv(&log, w))`. `path` must
+/// not be one of `inputs`, nor a device or other non-regular file
+/// ([`crate::check_output`]).
 ///
 /// # Errors
-/// [`ExportError::File`] if the file cannot be created, written or renamed, or the error
-/// `write` returns.
+/// [`ExportError::Output`] if `path` is refused, [`ExportError::File`] if the file cannot
+/// be created, written or renamed, or the error `write` returns.
 pub fn write_to_file(
     path: impl AsRef<Path>,
+    inputs: &[&Path],
     write: impl FnOnce(&mut BufWriter<File>) -> Result<(), ExportError>,
 ) -> Result<(), ExportError> {
     let path = path.as_ref();
+    crate::output::check_output(path, inputs)?;
+    let path = &crate::output::rename_target(path);
     let partial = crate::writer::partial_path(path);
     let file_err = |action: &'static str, p: &Path| {
         let p = p.to_owned();
@@ -39,6 +44,7 @@ pub fn write_to_file(
             .map_err(file_err("cannot write", &partial))?;
         file.sync_all().map_err(file_err("cannot sync", &partial))
     });
+    let result = result.and_then(|()| Ok(crate::output::check_regular(path)?));
     match result {
         Ok(()) => std::fs::rename(&partial, path).map_err(file_err("cannot rename onto", path)),
         Err(e) => {

@@ -110,6 +110,7 @@ pub mod export;
 pub mod foxglove;
 mod hash;
 mod metadata;
+pub mod output;
 mod reader;
 pub mod real;
 mod records;
@@ -118,6 +119,7 @@ mod writer;
 pub use channels::{Topic, MESSAGE_ENCODING, SCHEMA_ENCODING};
 pub use error::{ExportError, RunLogError};
 pub use hash::{sha256_file, sha256_hex};
+pub use output::{check_output, check_regular, OutputError};
 pub use reader::{Recovery, RunLog};
 pub use records::{
     EnergyState, GroundReaction, JointState, LogRecord, MuscleState, OptimiserProgress,

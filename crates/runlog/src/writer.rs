@@ -105,6 +105,10 @@ impl RunLogWriter {
         if target.file_name().is_none() || target.is_dir() {
             return Err(RunLogError::NotAFilePath { path: target });
         }
+        // never rename over a device, FIFO or socket (`--log /dev/null`, issue #26), nor
+        // over a symbolic link (the file it leads to is replaced)
+        crate::output::check_regular(&target)?;
+        let target = crate::output::rename_target(&target);
         let folder = match target.parent() {
             Some(p) if p.as_os_str().is_empty() => PathBuf::from("."),
             Some(p) => p.to_owned(),
@@ -281,6 +285,8 @@ impl RunLogWriter {
             .map_err(io_err("cannot stat", &self.partial))?
             .len();
         drop(file);
+        // (checked again: something may have appeared there while the run went on)
+        crate::output::check_regular(&self.target)?;
         std::fs::rename(&self.partial, &self.target)
             .map_err(io_err("cannot rename the finished log onto", &self.target))?;
         // Make the rename durable where the platform allows syncing a folder.

@@ -178,6 +178,25 @@ fn unwritable_output_fails_before_any_work() {
     }
 }
 
+/// A device (or a link to one) is never the target of the finishing rename: `--log
+/// /dev/null` once turned /dev/null into a regular file (issue #26, item 2).
+#[test]
+fn devices_are_refused_and_left_alone() {
+    for dev in ["/dev/null", "/dev/full", "/dev/stdout"] {
+        let path = std::path::Path::new(dev);
+        // (/dev/stdout is a regular file when the tests' output goes to one)
+        if !path.exists() || std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+            continue;
+        }
+        let err = RunLogWriter::create(path, &metadata()).expect_err(dev);
+        assert!(matches!(err, RunLogError::Output(_)), "{dev}: {err}");
+        assert!(err.to_string().contains("not a regular file"), "{err}");
+        assert!(!metab_runlog::partial_path(path).exists(), "{dev}");
+    }
+    let meta = std::fs::metadata("/dev/null").expect("stat");
+    assert!(std::os::unix::fs::FileTypeExt::is_char_device(&meta.file_type()));
+}
+
 /// An earlier log at the target stays byte for byte intact while a new run writes, and
 /// after a writer is dropped without finishing; `finish` replaces it whole.
 #[test]

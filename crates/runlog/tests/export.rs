@@ -152,18 +152,37 @@ fn file_exports_are_atomic() {
     let mut log = sample_log(4);
     log.joint_states[1].qpos[3] = f64::INFINITY;
     let columns = [MotColumn::angle("hip_r", "hip_flexion_r")];
-    let err = write_to_file(&path, |w| write_mot(&log, "walk", &columns, w)).expect_err("inf");
+    let err = write_to_file(&path, &[], |w| write_mot(&log, "walk", &columns, w)).expect_err("inf");
     assert!(matches!(err, ExportError::NonFinite { .. }), "{err}");
     assert_eq!(std::fs::read_to_string(&path).expect("read"), "earlier");
     assert!(!metab_runlog::partial_path(&path).exists());
 
     log.joint_states[1].qpos[3] = 0.5;
-    write_to_file(&path, |w| write_mot(&log, "walk", &columns, w)).expect("export");
+    write_to_file(&path, &[], |w| write_mot(&log, "walk", &columns, w)).expect("export");
     let text = std::fs::read_to_string(&path).expect("read");
     assert!(text.starts_with("walk\nversion=1\nnRows=4\n"), "{text}");
     assert!(!metab_runlog::partial_path(&path).exists());
 
-    let err = write_to_file(dir.join("no/such/dir.csv"), |w| write_joint_csv(&log, w))
+    let err = write_to_file(dir.join("no/such/dir.csv"), &[], |w| write_joint_csv(&log, w))
         .expect_err("no folder");
     assert!(err.to_string().contains("no/such/dir.csv.partial"), "{err}");
+}
+
+/// An export onto one of its inputs, or onto a device, is refused and touches neither
+/// (issue #26, items 1 and 2).
+#[test]
+fn exports_refuse_inputs_and_devices() {
+    let dir = TempDir::new("export-refusals");
+    let input = dir.join("walk.mcap");
+    std::fs::write(&input, "the run").expect("write");
+    let log = sample_log(2);
+    let err = write_to_file(&input, &[&input], |w| write_joint_csv(&log, w)).expect_err("input");
+    assert!(matches!(err, ExportError::Output(_)), "{err}");
+    assert_eq!(std::fs::read_to_string(&input).expect("read"), "the run");
+    let null = std::path::Path::new("/dev/null");
+    let err = write_to_file(null, &[], |w| write_joint_csv(&log, w)).expect_err("device");
+    assert!(err.to_string().contains("a device"), "{err}");
+    assert!(!metab_runlog::partial_path(null).exists());
+    let meta = std::fs::metadata(null).expect("stat");
+    assert!(std::os::unix::fs::FileTypeExt::is_char_device(&meta.file_type()));
 }

@@ -159,10 +159,13 @@ impl ModelSource {
     }
 }
 
-/// A [`Sampling`] with the checks of [`LogArgs::sampling`].
+/// A [`Sampling`] of every `every`-th step, the 3D view every `viz_every`-th (default
+/// [`DEFAULT_VIZ_EVERY`], or its next multiple of `every`): the `--log-every` and
+/// `--viz-every` options of the simulating commands.
 ///
 /// # Errors
-/// As [`LogArgs::sampling`].
+/// [`WalkLogError::Sampling`] if `every` is zero or `viz_every` is not a positive
+/// multiple of it.
 pub fn sampling(timestep_s: f64, every: u32, viz_every: Option<u32>) -> Result<Sampling> {
     if every == 0 {
         return Err(WalkLogError::Sampling(
@@ -586,8 +589,19 @@ impl WalkLog {
     /// Starts the log at `path` (before simulating, so an unwritable folder fails first).
     ///
     /// # Errors
-    /// Unwritable path, unreadable model files.
+    /// Unwritable path, unreadable model files, a path that is one of the run's input files
+    /// or a device ([`metab_runlog::OutputError`] inside [`WalkLogError::Start`]).
     pub fn create(path: &Path, inputs: &LogInputs<'_>) -> Result<Self> {
+        // never write the log over one of the files the run reads (issue #26, item 1)
+        let read: Vec<&Path> = [Some(inputs.source.model_path.as_path())]
+            .into_iter()
+            .chain([inputs.source.muscles_path.as_deref(), inputs.excitations])
+            .flatten()
+            .collect();
+        metab_runlog::check_output(path, &read).map_err(|e| WalkLogError::Start {
+            path: path.to_owned(),
+            source: e.into(),
+        })?;
         let meta = metadata(inputs)?;
         let writer = RunLogWriter::create(path, &meta).map_err(|source| WalkLogError::Start {
             path: path.to_owned(),
