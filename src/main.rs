@@ -83,8 +83,39 @@ fn main() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("metab: error: {err:#}");
+            eprintln!("metab: error: {}", error_chain(&err));
             ExitCode::from(2)
         }
     }
 }
+
+/// The error and its causes, `: `-separated as anyhow's `{:#}`, without a cause whose text
+/// an earlier message already holds (issue #26, item 13: typed errors that print their
+/// source in their own message made `Is a directory (os error 21): Is a directory (os
+/// error 21)`).
+fn error_chain(err: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if text.is_empty() || parts.iter().any(|p| p.contains(&text)) {
+            continue;
+        }
+        parts.push(text);
+    }
+    parts.join(": ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_chain;
+
+    #[test]
+    fn repeated_causes_are_printed_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::IsADirectory, "Is a directory");
+        let e = anyhow::Error::new(io).context("cannot read x: Is a directory");
+        assert_eq!(error_chain(&e), "cannot read x: Is a directory");
+        let e = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(error_chain(&e), "outer: inner");
+    }
+}
+

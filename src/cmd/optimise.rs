@@ -13,7 +13,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use metab_gait::{ContactKind, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{default_model_path, ContactKind, SimOptions, StepParams};
 use metab_optimise::driver::{
     run_search_locked, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink,
     RunLock, RunSpec, SolverKind,
@@ -217,9 +217,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         spec.validate()?;
         Some(spec)
     };
-    if let Some(t) = a.threads {
-        anyhow::ensure!(t >= 1, "--threads must be at least 1");
-    }
+    let threads = super::cap_threads(a.threads)?;
     // The run log (MCAP): one /optimiser record per generation, flushed as it goes.
     let logged_spec = match &spec {
         Some(s) => s.clone(),
@@ -271,7 +269,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     let inv = Invocation {
         out: a.out.clone(),
         resume: a.resume,
-        threads: a.threads,
+        threads,
         stop: None,
     };
     // One optimiser per directory (issue #17, item 6): the lock comes before anything is
@@ -412,7 +410,8 @@ pub(crate) fn model_files(
     let absolute = |flag: &str, p: &std::path::Path| {
         std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
     };
-    let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
+    let default = default_model_path();
+    let mjcf = absolute("--model", mjcf.unwrap_or(&default))?;
     let muscles = super::walk::muscles_file(muscles)
         .map(|p| absolute("--muscles", &p))
         .transpose()?;
@@ -436,7 +435,7 @@ fn model_source(files: &ModelFiles) -> ModelSource {
         model_path: files
             .mjcf
             .clone()
-            .unwrap_or_else(|| PathBuf::from(DEFAULT_MODEL_PATH)),
+            .unwrap_or_else(default_model_path),
         muscles_path: files.muscles.clone(),
         timestep_s: None,
     }

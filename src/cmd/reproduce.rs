@@ -56,8 +56,11 @@ pub struct ReproduceArgs {
     quick: bool,
 }
 
-/// The shipped speed sweep folder.
-pub const SHIPPED_SWEEP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/sweep-1");
+/// The shipped speed sweep folder (`models/sweep-1`, where the program finds its data:
+/// [`metab_gait::data::models_dir`]).
+pub fn shipped_sweep() -> PathBuf {
+    metab_gait::data::model_file("sweep-1")
+}
 
 /// Creates `dir` if needed and checks a file can be written in it, before any computing.
 fn prepare_out_dir(dir: &Path) -> anyhow::Result<()> {
@@ -99,9 +102,9 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             .sections
             .push(super::reproduce_walk::gait_section(g));
     }
-    let curve = super::reproduce_walk::step_time_curve(std::path::Path::new(
-        super::reproduce_walk::STEP_TIME_CURVE,
-    ))?;
+    let curve = super::reproduce_walk::step_time_curve(
+        &super::reproduce_walk::step_time_curve_path(),
+    )?;
     let curve_fig = curve.map(|(section, fig)| {
         result.report.sections.push(section);
         fig
@@ -109,7 +112,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     let sweep_file = args
         .sweep
         .clone()
-        .unwrap_or_else(|| PathBuf::from(SHIPPED_SWEEP))
+        .unwrap_or_else(shipped_sweep)
         .join("sweep.json");
     anyhow::ensure!(
         args.sweep.is_none() || sweep_file.exists(),

@@ -12,8 +12,6 @@ use serde::Serialize;
 
 use super::walk_log::{self, ModelSource};
 
-/// The shipped optimised gait at 1.2 m/s (written by `metab walk optimise`).
-pub const SHIPPED_GAIT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/walk-1.2.json");
 
 /// Section id of the walking rows.
 pub const SECTION_ID: &str = "walk";
@@ -330,9 +328,10 @@ pub fn markdown(report: &Report) -> String {
     md
 }
 
-/// The default gait file, as a path.
+/// The shipped optimised gait at 1.2 m/s (`models/walk-1.2.json`, written by `metab walk
+/// optimise`, where the program finds its data: [`metab_gait::data::models_dir`]).
 pub fn shipped_gait() -> PathBuf {
-    PathBuf::from(SHIPPED_GAIT)
+    metab_gait::data::model_file("walk-1.2.json")
 }
 
 /// Section id of the gait-against-people rows.
@@ -493,8 +492,9 @@ pub fn gait_section(g: &metab_gait::metrics::GaitMetrics) -> Section {
 
 /// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
 /// written by `crates/optimise/examples/step_time_curve.rs`).
-pub const STEP_TIME_CURVE: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/models/step-time-curve.json");
+pub fn step_time_curve_path() -> PathBuf {
+    metab_gait::data::model_file("step-time-curve.json")
+}
 
 /// One point of the shipped curve (the fields the report reads).
 #[derive(Debug, Clone, serde::Deserialize)]

@@ -170,9 +170,7 @@ impl ProgressSink for Lines {
 /// # Errors
 /// Bad arguments, a folder holding another search, a stage's error.
 pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
-    if let Some(t) = a.threads {
-        anyhow::ensure!(t >= 1, "--threads must be at least 1");
-    }
+    let threads = super::cap_threads(a.threads)?;
     let (budgets, free_budget) = parse_budgets(&a.budgets, a.free)?;
     let rule = step_time_rule(
         a.cadence.as_deref(),
@@ -195,7 +193,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
             .model
             .mjcf
             .clone()
-            .unwrap_or_else(|| metab_gait::DEFAULT_MODEL_PATH.into()),
+            .unwrap_or_else(metab_gait::default_model_path),
         muscles_path: spec.base.model.muscles.clone(),
         timestep_s: None,
     };
@@ -212,7 +210,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<ExitCode> {
         a.seed
     );
     let out = a.out.clone();
-    let summary = run_staged(model.clone(), &spec, &a.out, a.threads, None, |k, ev| {
+    let summary = run_staged(model.clone(), &spec, &a.out, threads, None, |k, ev| {
         let d = stage_dir(&out, k);
         match ev {
             StageEvent::Kept => {

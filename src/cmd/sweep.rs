@@ -20,7 +20,7 @@ use metab_sweep::gather::SweepReport;
 use metab_sweep::local::{run_local, LocalEvent};
 use metab_sweep::slurm::{self, SlurmOptions, EXIT_BUSY};
 use metab_sweep::{
-    gather, parse_speeds, prepare, run_task, task_dir, task_states, SweepError, SweepPlan,
+    gather, parse_speeds, prepare_with_progress, run_task, task_dir, task_states, SweepError, SweepPlan,
     TaskProgress, TaskRun, WarmStart, SWEEP_LOCK,
 };
 
@@ -140,9 +140,9 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
 /// # Errors
 /// A task folder that does not hold a task, the search's error.
 pub fn run_task_command(a: SweepTaskArgs) -> anyhow::Result<ExitCode> {
-    anyhow::ensure!(a.threads >= 1, "--threads must be at least 1");
+    let threads = super::cap_threads(Some(a.threads))?.unwrap_or(1);
     let stop = stop_flag()?;
-    match run_task(&a.dir, a.threads, Some(stop)) {
+    match run_task(&a.dir, threads, Some(stop)) {
         Ok(TaskRun::AlreadyDone(_)) => {
             eprintln!("{}: already done", a.dir.display());
             Ok(ExitCode::SUCCESS)
@@ -191,6 +191,11 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let first = a.first_seed.unwrap_or(1);
     let n = a.seeds.unwrap_or(1);
     anyhow::ensure!(n >= 1, "--seeds must be at least 1");
+    anyhow::ensure!(
+        n <= metab_sweep::MAX_SEEDS,
+        "--seeds {n}: at most {} seeds per speed",
+        metab_sweep::MAX_SEEDS
+    );
     let last = first
         .checked_add(n - 1)
         .ok_or_else(|| anyhow::anyhow!("--first-seed {first} with --seeds {n} overflows"))?;
@@ -209,16 +214,20 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
             "--threads applies to --backend local (with slurm, use --cpus-per-task)"
         );
     }
-    if let Some(t) = a.threads {
-        anyhow::ensure!(t >= 1, "--threads must be at least 1");
-    }
+    let threads = super::cap_threads(a.threads)?;
     let mut base = RunSpec::new(1.0, SolverKind::Cmaes, Budget::Evaluations(1), 1);
     base.settings = super::search::read_settings(a.settings.as_deref())?;
     base.popsize = a.popsize;
     base.model = super::search::search_model_files(a.model.as_deref(), &a.muscles)?;
     let plan = SweepPlan::new(speeds, seeds, base, rule, budgets, warm)?;
     let _lock = FolderLock::acquire(&out, SWEEP_LOCK, &holder("metab walk sweep"))?;
-    let tasks = prepare(&out, &plan)?;
+    let tasks = prepare_with_progress(&out, &plan, &mut |done, total| {
+        if total >= metab_sweep::plan::PROGRESS_FROM_TASKS
+            && (done % metab_sweep::plan::PROGRESS_FROM_TASKS == 0 || done == total)
+        {
+            eprintln!("sweep {}: wrote {done} of {total} task folders", out.display());
+        }
+    })?;
     let stop = stop_flag()?;
     eprintln!(
         "sweep {}: {} speeds x {} seeds = {} tasks, staged search {} each, {}{} ({} backend)",
@@ -241,9 +250,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let mut efficiency = None;
     match a.backend {
         Backend::Local => {
-            let cores = a.threads.unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
-            });
+            let cores = threads.unwrap_or_else(super::available_cores);
             let report = run_local(&out, &tasks, cores, &stop, &|e| match e {
                 LocalEvent::Started(t) => eprintln!(
                     "  task {} ({} m/s, seed {}) started",
@@ -279,7 +286,7 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
             let pending: Vec<usize> = tasks
                 .iter()
                 .map(|t| t.index)
-                .filter(|&k| !task_dir(&out, k).join(metab_sweep::RESULT_FILE).exists())
+                .filter(|&k| !metab_sweep::task::has_result(&task_dir(&out, k)))
                 .collect();
             if pending.is_empty() {
                 eprintln!("slurm: every task is done already");
@@ -333,7 +340,13 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
             report.tasks_total - report.done,
             report.tasks_total
         );
-        Ok(ExitCode::from(1))
+        // interrupted (SIGINT/SIGTERM) is 130, as `walk search` and `walk optimise`; a
+        // sweep that ran to its end with failed tasks is 1 (issue #26, item 13)
+        if stop.load(Ordering::SeqCst) {
+            Ok(ExitCode::from(super::optimise::EXIT_INTERRUPTED))
+        } else {
+            Ok(ExitCode::from(1))
+        }
     }
 }
 

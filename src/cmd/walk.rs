@@ -11,7 +11,7 @@ use metab_gait::calibration::{calibration_report, format_report, format_table};
 use metab_gait::metrics::{gait_metrics, GaitMetrics};
 use metab_gait::muscle_sets::MuscleSource;
 use metab_gait::params::RecordOptions;
-use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{default_model_path, simulate, GaitModel, GaitOptions, SimOptions, StepParams};
 use serde::Serialize;
 
 /// The planar 9-DOF, 16-muscle walking model.
@@ -125,7 +125,7 @@ fn load_model(a: &ModelArgs, timestep: Option<f64>) -> anyhow::Result<(GaitModel
     let path = a
         .model
         .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_MODEL_PATH));
+        .unwrap_or_else(default_model_path);
     let model =
         GaitModel::load_matching_contact(&path, &muscles, GaitOptions::default(), timestep)?;
     let shown = std::fs::canonicalize(&path).unwrap_or(path);
@@ -207,7 +207,7 @@ fn run_simulate(mut a: SimulateArgs) -> anyhow::Result<ExitCode> {
             .model
             .model
             .clone()
-            .unwrap_or_else(|| DEFAULT_MODEL_PATH.into()),
+            .unwrap_or_else(default_model_path),
         muscles_path: muscles_file(a.model.muscles.as_deref()),
         timestep_s: a.timestep,
     };

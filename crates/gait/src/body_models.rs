@@ -14,7 +14,8 @@ use crate::error::GaitError;
 /// search`: gait2d with Riener & Edrich (1999)'s passive moments at hip, knee and ankle.
 pub const SHIPPED_GAIT_BODY: &str = "gait2d-re99.xml";
 
-/// The repository's `models/` folder.
+/// The repository's `models/` folder in the source tree this was built from (the program
+/// reads [`crate::data::models_dir`]).
 pub const MODELS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models");
 
 /// The path of the repository model `name` (a bare file name such as `gait2d-re99.xml`).
@@ -26,7 +27,7 @@ pub fn repository_model(name: &str) -> Result<PathBuf, GaitError> {
     let bare = !name.is_empty()
         && name.ends_with(".xml")
         && Path::new(name).file_name().and_then(|f| f.to_str()) == Some(name);
-    let path = Path::new(MODELS_DIR).join(name);
+    let path = crate::data::models_dir().join(name);
     if !bare || !path.is_file() {
         return Err(GaitError::InvalidParams(format!(
             "model = {name:?} is not a model file of the repository's models/ folder \
@@ -43,7 +44,7 @@ pub fn repository_model(name: &str) -> Result<PathBuf, GaitError> {
 /// As [`repository_model`].
 pub fn step_body(name: Option<&str>) -> Result<PathBuf, GaitError> {
     name.map_or_else(
-        || Ok(PathBuf::from(crate::DEFAULT_MODEL_PATH)),
+        || Ok(crate::default_model_path()),
         repository_model,
     )
 }
@@ -59,7 +60,7 @@ pub fn shipped_gait_body() -> Result<PathBuf, GaitError> {
 
 /// The repository name of the MJCF at `path` (its file name) if it is a file of `models/`.
 pub fn repository_model_name(path: &Path) -> Option<String> {
-    let dir = Path::new(MODELS_DIR).canonicalize().ok()?;
+    let dir = crate::data::models_dir().canonicalize().ok()?;
     let file = path.canonicalize().ok()?;
     (file.parent()? == dir)
         .then(|| file.file_name()?.to_str().map(str::to_string))

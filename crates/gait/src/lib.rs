@@ -50,6 +50,7 @@
 pub mod body_models;
 pub mod calibration;
 pub mod contact;
+pub mod data;
 pub mod emg;
 mod error;
 pub mod excitation;
@@ -71,7 +72,10 @@ pub mod winter;
 
 pub use error::GaitError;
 pub use excitation::BlockExcitation;
-pub use model::{ContactKind, GaitModel, GaitOptions, DEFAULT_MODEL_PATH, MJCONTACT_MODEL_PATH};
+pub use model::{
+    default_model_path, mjcontact_model_path, ContactKind, GaitModel, GaitOptions,
+    DEFAULT_MODEL_PATH, MJCONTACT_MODEL_PATH,
+};
 pub use params::{InitialState, SimOptions, StepParams, DEFAULT_GRF_LIMIT_BW};
 pub use sim::{mirror, EnergyLedger, GaitSim, GaitState, MuscleLedger, StepReport};
 pub use simulate::{

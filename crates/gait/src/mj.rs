@@ -27,7 +27,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use mujoco22::{Data, JointKind, Model, Warning};
+use mujoco22::{Data, JointKind, Mjcf, Model, Warning};
 
 use crate::error::GaitError;
 use crate::names::{muscle_name, BODIES, JOINTS, NQ, N_MUSCLES, Q_ROOT_Z};
@@ -55,9 +55,21 @@ pub struct MjPhysics {
     passive_coupling: [bool; 3],
 }
 
+/// The longest timestep, s, a model may be given (`--timestep`): 10 ms, five times the
+/// shipped model's; longer steps diverge (issue #26, item 6: `--timestep 1000` "walked" at
+/// −3497 m/s).
+pub const MAX_TIMESTEP_S: f64 = 0.01;
+
 /// The MJCF numeric that turns on Riener & Edrich (1999)'s passive moments: three flags,
 /// hip, knee, ankle (1 = on, 0 = off).
 pub const PASSIVE_RE99_NUMERIC: &str = "passive_riener_edrich_1999";
+
+/// Every file the MJCF at `path` loads: the file itself, then each file it includes
+/// (followed as [`Mjcf::read`] follows them), so that a run's identity can cover them all
+/// (issue #26, item 5). A file that does not parse is only itself (it will not load).
+pub fn mjcf_files(path: &Path) -> Vec<std::path::PathBuf> {
+    Mjcf::read(path).map_or_else(|_| vec![path.to_owned()], |m| m.files().to_vec())
+}
 
 fn model_err(origin: &str, what: impl Into<String>) -> GaitError {
     GaitError::Model {
@@ -71,70 +83,70 @@ fn phys(e: mujoco22::Error) -> GaitError {
 }
 
 impl MjPhysics {
-    /// Loads and checks an MJCF file (see the module docs).
+    /// Loads and checks an MJCF file (see the module docs). The file and every file it
+    /// includes are checked and spliced into one text ([`Mjcf::read`]), each include
+    /// resolved against the folder of the file that includes it, and both the model and its
+    /// stepped copy are compiled from that text: the result does not depend on the working
+    /// directory (issue #26, item 4).
     ///
     /// # Errors
     /// [`GaitError::Model`] if the file does not load or lacks a joint, tendon, actuator,
     /// site, body or `lmtu0_*` numeric the gait layer needs, or its structure differs.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, GaitError> {
-        let origin = path.as_ref().display().to_string();
-        let model =
-            Model::from_xml_file(path.as_ref()).map_err(|e| model_err(&origin, e.to_string()))?;
-        let text = std::fs::read_to_string(path.as_ref()).ok();
-        Self::from_model_and_text(Arc::new(model), text.as_deref(), origin)
+        Self::load(path.as_ref(), None)
     }
 
-    /// Loads an MJCF file with its `<option timestep>` replaced by `timestep_s` (the file
-    /// must set the attribute), for timestep studies.
+    /// Loads an MJCF file with its timestep (`opt.timestep` of the compiled model, wherever
+    /// the file or its includes set it, or MuJoCo's default) replaced by `timestep_s`, for
+    /// timestep studies.
     ///
     /// # Errors
-    /// As [`MjPhysics::from_file`], and [`GaitError::Model`] if the file sets no timestep.
+    /// As [`MjPhysics::from_file`], and [`GaitError::Model`] if `timestep_s` is not in
+    /// `(0, MAX_TIMESTEP_S]`.
     pub fn from_file_with_timestep(
         path: impl AsRef<Path>,
         timestep_s: f64,
     ) -> Result<Self, GaitError> {
-        let origin = path.as_ref().display().to_string();
-        let text = std::fs::read_to_string(path.as_ref()).map_err(|source| GaitError::Io {
-            path: origin.clone(),
-            source,
-        })?;
-        if !(timestep_s > 0.0 && timestep_s.is_finite()) {
-            return Err(model_err(
-                &origin,
-                format!("timestep {timestep_s} must be positive"),
-            ));
-        }
-        let key = "timestep=\"";
-        let start = text
-            .find(key)
-            .ok_or_else(|| model_err(&origin, "no timestep attribute to replace"))?
-            + key.len();
-        let end = start
-            + text[start..]
-                .find('"')
-                .ok_or_else(|| model_err(&origin, "unterminated timestep attribute"))?;
-        let xml = format!("{}{}{}", &text[..start], timestep_s, &text[end..]);
-        let model = Model::from_xml_str(&xml).map_err(|e| model_err(&origin, e.to_string()))?;
-        Self::from_model_and_text(
-            Arc::new(model),
-            Some(&xml),
-            format!("{origin} (timestep {timestep_s} s)"),
-        )
+        Self::load(path.as_ref(), Some(timestep_s))
     }
 
-    /// [`MjPhysics::from_model`] with the MJCF text the model was compiled from, so that a
-    /// copy without tendons and actuators can be stepped (see the module docs).
-    fn from_model_and_text(
-        model: Arc<Model>,
-        text: Option<&str>,
-        origin: String,
-    ) -> Result<Self, GaitError> {
-        let mut me = Self::from_model(model, origin)?;
-        let stripped = text
-            .and_then(|t| strip_sections(t, &["tendon", "actuator"]))
-            .and_then(|t| Model::from_xml_str(&t).ok())
+    fn load(path: &Path, timestep_s: Option<f64>) -> Result<Self, GaitError> {
+        let origin = path.display().to_string();
+        if let Some(dt) = timestep_s {
+            if !(dt > 0.0 && dt <= MAX_TIMESTEP_S) {
+                return Err(model_err(
+                    &origin,
+                    format!(
+                        "--timestep {dt:e} s is not in (0, {MAX_TIMESTEP_S}] s (a longer step \
+                         is not a walking simulation: it diverges)"
+                    ),
+                ));
+            }
+        }
+        let file = origin.clone();
+        let err = |e: mujoco22::Error| model_err(&file, e.to_string());
+        // a file that is not text is left to MuJoCo's own message
+        if std::fs::read_to_string(path).is_err() {
+            let model = Model::from_xml_file(path).map_err(err)?;
+            return Self::from_model(Arc::new(model), origin);
+        }
+        let mjcf = Mjcf::read(path).map_err(err)?;
+        let mut model = Model::from_mjcf(&mjcf).map_err(err)?;
+        let origin = match timestep_s {
+            Some(dt) => {
+                model.set_timestep(dt).map_err(err)?;
+                format!("{origin} (timestep {dt} s)")
+            }
+            None => origin,
+        };
+        let mut me = Self::from_model(Arc::new(model), origin)?;
+        let stripped = strip_sections(mjcf.text(), &["tendon", "actuator"])
+            .and_then(|t| Model::from_mjcf(&mjcf.with_text(t)).ok())
             .filter(|m| m.nu() == 0 && m.ntendon() == 0);
-        if let Some(m) = stripped {
+        if let Some(mut m) = stripped {
+            if let Some(dt) = timestep_s {
+                m.set_timestep(dt).map_err(err)?;
+            }
             me.stepped = Arc::new(m);
             me.paths_in_rust = true;
             me.check_stepped_model()?;

@@ -15,7 +15,20 @@ use crate::passive::PassiveJoints;
 use crate::paths::SparsePaths;
 use crate::physics::PhysicsModel;
 
-/// `models/gait2d.xml` of this repository (explicit contact law).
+/// `models/gait2d.xml` where it is found at run time ([`crate::data::models_dir`]: an
+/// installed or copied program has its own copy).
+pub fn default_model_path() -> std::path::PathBuf {
+    crate::data::model_file("gait2d.xml")
+}
+
+/// `models/gait2d-mjcontact.xml` where it is found at run time
+/// ([`crate::data::models_dir`]).
+pub fn mjcontact_model_path() -> std::path::PathBuf {
+    crate::data::model_file("gait2d-mjcontact.xml")
+}
+
+/// `models/gait2d.xml` of the source tree this was built from (tests and benches; the
+/// program uses [`default_model_path`]) (explicit contact law).
 pub const DEFAULT_MODEL_PATH: &str =
     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/gait2d.xml");
 /// `models/gait2d-mjcontact.xml` of this repository (MuJoCo's own contacts).
@@ -169,7 +182,7 @@ impl GaitModel<MjPhysics> {
     /// As [`GaitModel::load`].
     pub fn load_default() -> Result<Self, GaitError> {
         Self::load(
-            DEFAULT_MODEL_PATH,
+            default_model_path(),
             &Self::shipped_muscles()?,
             GaitOptions::default(),
         )

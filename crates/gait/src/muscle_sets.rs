@@ -65,7 +65,7 @@ impl MuscleSetName {
     pub fn path(self) -> Option<PathBuf> {
         match self {
             MuscleSetName::Shipped => None,
-            MuscleSetName::Calibrated => Some(PathBuf::from(CALIBRATED_MUSCLES_PATH)),
+            MuscleSetName::Calibrated => Some(crate::data::model_file("muscles-calibrated.json")),
         }
     }
 

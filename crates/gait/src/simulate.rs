@@ -306,6 +306,12 @@ impl FootTracker {
     }
 }
 
+/// The fastest mean forward speed, m/s, of a run that is reported (faster than any
+/// sprinter: a faster "walk" diverged).
+pub const MAX_SPEED_M_PER_S: f64 = 15.0;
+/// The fastest root (pelvis) speed, m/s, at the end of a run that is reported.
+pub const MAX_ROOT_SPEED_M_PER_S: f64 = 50.0;
+
 /// A run's verdict before its numbers are reported (issue #17, item 4): metabolic energy
 /// is heat plus work and cannot be negative over a movement, and every number must be
 /// finite; a run that breaks this diverged (initial velocities far outside walking, a
@@ -321,6 +327,22 @@ fn check_physical(
         && distance_m.is_finite()
         && duration_s.is_finite()
         && last.qpos.iter().chain(&last.qvel).all(|v| v.is_finite());
+    // a state that leaves the physical range (issue #26, item 6: a 1000 s timestep
+    // "walked" at -3497 m/s) is as much a divergence as a non-finite one
+    let speed = if duration_s > 0.0 {
+        distance_m / duration_s
+    } else {
+        0.0
+    };
+    let root_v = last.qvel[0].hypot(last.qvel[1]);
+    if finite && !(speed.abs() <= MAX_SPEED_M_PER_S && root_v <= MAX_ROOT_SPEED_M_PER_S) {
+        return Err(GaitError::NonPhysical(format!(
+            "the body moved at {speed:.4e} m/s on average and ends at {root_v:.4e} m/s, \
+             outside the physical range (|mean speed| <= {MAX_SPEED_M_PER_S} m/s, root speed \
+             <= {MAX_ROOT_SPEED_M_PER_S} m/s): the simulation diverged (a timestep too long, \
+             an initial state far from walking); no metabolic rate is reported"
+        )));
+    }
     if finite && energy_j >= 0.0 {
         return Ok(());
     }

@@ -6,6 +6,10 @@ use metab_energy::{Bhargava04Shortening, EnergyModel, EnergyOptions};
 use metab_mujoco_map::{MuscleTable, VmaxBasis};
 use thiserror::Error;
 
+/// The largest whole-body basal rate, W, `basal` accepts (issue #26, item 11: `1e308`
+/// made the energy inf): a hundred times a person's resting rate.
+pub const MAX_BASAL_W: f64 = 1e4;
+
 /// The attributes the plugin declares to MuJoCo, in order.
 pub const ATTRIBUTES: [&str; 10] = [
     "muscles",
@@ -253,8 +257,11 @@ impl Config {
             None => 0.0,
             Some(v) => {
                 let b = number("basal", &v)?;
-                if b < 0.0 {
-                    return Err(attr("basal", format!("{b} W must be >= 0")));
+                if !(0.0..=MAX_BASAL_W).contains(&b) {
+                    return Err(attr(
+                        "basal",
+                        format!("{b:e} W must be in [0, {MAX_BASAL_W}] W"),
+                    ));
                 }
                 b
             }
@@ -354,6 +361,16 @@ mod tests {
         assert_eq!(c.mass["a"], 0.2);
         assert!(c.terms && c.energy_out);
         assert_eq!(c.vmax_basis, VmaxBasis::Umb03);
+    }
+
+    /// `basal` has a physical range, as the other keys have (issue #26, item 11).
+    #[test]
+    fn basal_is_bounded() {
+        for bad in ["1e308", "inf", "1e5", "-1", "nan"] {
+            let e = parse(&[("basal", bad)]).unwrap_err().to_string();
+            assert!(e.contains("basal"), "{bad}: {e}");
+        }
+        assert_eq!(parse(&[("basal", "1e4")]).unwrap().basal_w, 1e4);
     }
 
     #[test]

@@ -104,6 +104,15 @@ impl RunCheckpoint {
         }
     }
 
+    /// Whether `dir` holds a complete checkpoint (a `*.arg` file, not a `*.partial.arg` left
+    /// by a save that failed, e.g. on a full disk).
+    ///
+    /// # Errors
+    /// An unreadable folder.
+    pub fn complete_in(dir: &Path) -> Result<bool, OptimiseError> {
+        Ok(!list(dir)?.is_empty())
+    }
+
     /// The run id (file stem of the checkpoint).
     pub fn run_id(&self) -> &str {
         &self.run_id
@@ -230,8 +239,13 @@ where
         let body = bincode::serialize(&(solver, state))?;
         std::fs::create_dir_all(&self.dir)?;
         let partial = self.dir.join(format!("{}{PARTIAL}.{EXT}", self.run_id));
-        std::fs::write(&partial, self.seal(&body))?;
-        std::fs::rename(&partial, self.path())?;
+        let written = std::fs::write(&partial, self.seal(&body))
+            .and_then(|()| std::fs::rename(&partial, self.path()));
+        if let Err(e) = written {
+            // (a disk that is full leaves half a file: never keep it, issue #26, item 9)
+            let _ = std::fs::remove_file(&partial);
+            return Err(e.into());
+        }
         Ok(())
     }
 

@@ -335,11 +335,13 @@ fn stage_finished(dir: &Path) -> Result<Option<RunSummary>, OptimiseError> {
     Ok((!s.interrupted).then_some(s))
 }
 
+/// Whether the stage in `run` can be resumed: its `run.json` and a complete checkpoint. A
+/// checkpoint folder holding only a `.partial` file (a first save that failed, e.g. on a
+/// full disk) is no checkpoint: the stage starts again (issue #26, item 9), as it does when
+/// the folder is absent.
 fn has_checkpoint(run: &Path) -> bool {
     run.join("run.json").exists()
-        && std::fs::read_dir(run.join("checkpoint"))
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(false)
+        && crate::checkpoint::RunCheckpoint::complete_in(&run.join("checkpoint")).unwrap_or(false)
 }
 
 /// Runs (or continues) the staged search `spec` in `out`: finished stages are kept, an

@@ -110,3 +110,39 @@ fn a_stopped_staged_search_resumes_to_the_same_gait() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// A stage whose first checkpoint could not be written (a full disk leaves only its
+/// `.partial.arg`) starts again on the next run instead of failing with "no checkpoint to
+/// resume" forever (issue #26, item 9).
+#[test]
+fn a_stage_without_a_complete_checkpoint_starts_again() {
+    let model = Arc::new(GaitModel::load_default().unwrap());
+    let base = RunSpec::new(1.2, SolverKind::Cmaes, Budget::Evaluations(1), 5);
+    let spec = StagedSpec::walk(base, 0.5, [30, 30, 30]).unwrap();
+    let dir = tmpdir("stuck");
+    run_staged(model.clone(), &spec, &dir, Some(1), None, |_, _| Quiet)
+        .unwrap()
+        .expect("finished");
+    // stage 3 as a full disk leaves it: run.json and a half-written first checkpoint
+    let stage3 = stage_dir(&dir, 2);
+    for entry in std::fs::read_dir(&stage3).unwrap() {
+        let p = entry.unwrap().path();
+        if p.file_name().unwrap() != "run.json" && p.is_file() {
+            std::fs::remove_file(&p).unwrap();
+        }
+    }
+    let cp = stage3.join("checkpoint");
+    let _ = std::fs::remove_dir_all(&cp);
+    std::fs::create_dir_all(&cp).unwrap();
+    std::fs::write(cp.join("run.partial.arg"), b"half").unwrap();
+    let events = std::sync::Mutex::new(Vec::new());
+    let again = run_staged(model, &spec, &dir, Some(1), None, |k, ev| {
+        events.lock().unwrap().push((k, ev));
+        Quiet
+    })
+    .expect("the stage starts again")
+    .expect("finished");
+    assert_eq!(again.stages.len(), 3);
+    assert_eq!(events.lock().unwrap()[2], (2, StageEvent::Starting));
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -32,7 +32,10 @@ pub mod task;
 
 pub use error::SweepError;
 pub use gather::{gather, task_states, SweepReport, SweepRow, TaskProgress};
-pub use plan::{parse_speeds, prepare, read_plan, task_dir, SweepPlan, TaskSpec, WarmStart};
+pub use plan::{
+    parse_speeds, prepare, prepare_with_progress, read_plan, task_dir, SweepPlan, TaskSpec,
+    WarmStart, MAX_SEEDS,
+};
 pub use task::{run_task, TaskFound, TaskResult, TaskRun, TaskState, TaskStatus};
 
 /// The plan of a sweep folder.

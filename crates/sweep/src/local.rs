@@ -171,7 +171,7 @@ pub fn run_local(
     on_event: &(dyn Fn(LocalEvent<'_>) + Sync),
 ) -> LocalReport {
     let start = std::time::Instant::now();
-    let has_result = |k: usize| task_dir(dir, k).join(crate::RESULT_FILE).exists();
+    let has_result = |k: usize| crate::task::has_result(&task_dir(dir, k));
     let pending: Vec<&TaskSpec> = tasks.iter().filter(|t| !has_result(t.index)).collect();
     let (jobs, threads) = split_cores(cores, pending.len());
     let report = Mutex::new(LocalReport {

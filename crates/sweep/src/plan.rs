@@ -14,6 +14,13 @@ use crate::{PLAN_FILE, TASKS_DIR, TASK_FILE};
 pub const PLAN_VERSION: u32 = 2;
 /// At most this many speeds (a typo guard: `0.8:1.6:0.0001`).
 pub const MAX_SPEEDS: usize = 1000;
+/// At most this many seeds per speed (a typo guard, as [`MAX_SPEEDS`]: `--seeds 1000000`
+/// once wrote a million task folders, and `--seeds 18446744073709551615` panicked).
+pub const MAX_SEEDS: u64 = 1000;
+/// At most this many tasks (speeds × seeds) in one sweep.
+pub const MAX_TASKS: usize = 20_000;
+/// From this many tasks on, [`prepare_with_progress`] reports how far it got.
+pub const PROGRESS_FROM_TASKS: usize = 500;
 
 /// Parses `--speeds`: `LO:HI:STEP` (inclusive, e.g. `0.8:1.6:0.1` = 9 speeds) or a comma
 /// list (`1.0,1.2,1.4`). Speeds are rounded to 1 mm/s, so `0.8 + 3·0.1` is 1.1.
@@ -181,6 +188,20 @@ impl SweepPlan {
         if speeds.is_empty() {
             return Err(SweepError::InvalidArgument("no speeds".into()));
         }
+        // (an inclusive range of u64 can hold 2^64 seeds: count without overflow)
+        let n_seeds = seeds.end().abs_diff(*seeds.start()).saturating_add(1);
+        if n_seeds > MAX_SEEDS {
+            return Err(SweepError::InvalidArgument(format!(
+                "--seeds {n_seeds}: at most {MAX_SEEDS} seeds per speed"
+            )));
+        }
+        let n_tasks = speeds.len().saturating_mul(n_seeds as usize);
+        if n_tasks > MAX_TASKS {
+            return Err(SweepError::InvalidArgument(format!(
+                "{} speeds x --seeds {n_seeds} = {n_tasks} tasks: at most {MAX_TASKS} in one sweep",
+                speeds.len()
+            )));
+        }
         let plan = SweepPlan {
             version: PLAN_VERSION,
             speeds,
@@ -307,6 +328,18 @@ pub fn task_dir(dir: &Path, index: usize) -> PathBuf {
 /// # Errors
 /// [`SweepError::DifferentSweep`]; an unwritable folder.
 pub fn prepare(dir: &Path, plan: &SweepPlan) -> Result<Vec<TaskSpec>, SweepError> {
+    prepare_with_progress(dir, plan, &mut |_, _| {})
+}
+
+/// [`prepare`], calling `progress(written, total)` after each task folder.
+///
+/// # Errors
+/// As [`prepare`].
+pub fn prepare_with_progress(
+    dir: &Path,
+    plan: &SweepPlan,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<TaskSpec>, SweepError> {
     let plan_path = dir.join(PLAN_FILE);
     match read_json_if_exists::<SweepPlan>(&plan_path) {
         Ok(Some(old)) => {
@@ -327,17 +360,25 @@ pub fn prepare(dir: &Path, plan: &SweepPlan) -> Result<Vec<TaskSpec>, SweepError
         Err(e) => return Err(e),
     }
     std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+    // The plan is written first (issue #26, item 8): a folder stopped while its task
+    // folders were written then holds the plan of its tasks, so a different sweep is
+    // refused above instead of running the stale tasks of the first.
+    if !plan_path.exists() {
+        write_json_atomic(&plan_path, plan)?;
+    }
     let tasks = plan.tasks();
-    for t in &tasks {
+    let total = tasks.len();
+    for (done, t) in tasks.iter().enumerate() {
         let d = task_dir(dir, t.index);
         std::fs::create_dir_all(&d).map_err(SweepError::io(&d))?;
         let p = d.join(TASK_FILE);
-        if !p.exists() {
-            write_json_atomic(&p, t)?;
+        // a task file that is not this task's (left by a folder written before the plan
+        // came first, or damaged) is written again: only this plan's tasks run here
+        match read_json_if_exists::<TaskSpec>(&p) {
+            Ok(Some(old)) if old == *t => {}
+            _ => write_json_atomic(&p, t)?,
         }
-    }
-    if !plan_path.exists() {
-        write_json_atomic(&plan_path, plan)?;
+        progress(done + 1, total);
     }
     Ok(tasks)
 }
@@ -363,9 +404,26 @@ fn describe_difference(old: &SweepPlan, new: &SweepPlan) -> String {
     } else if old.budgets != new.budgets {
         format!("budgets {:?}, not {:?}", old.budgets, new.budgets)
     } else if old.step_time != new.step_time {
-        format!("step time {:?}, not {:?}", old.step_time, new.step_time)
+        // (the options' words, not Rust names: issue #26, item 13)
+        let rule = |r: &StepTimeRule| match r {
+            StepTimeRule::Human => "--cadence human".to_owned(),
+            StepTimeRule::Fixed(t) => format!("--step-time {t}"),
+        };
+        format!(
+            "step time {}, not {}",
+            rule(&old.step_time),
+            rule(&new.step_time)
+        )
     } else if old.warm_start != new.warm_start {
-        format!("warm start {:?}, not {:?}", old.warm_start, new.warm_start)
+        let warm = |w: &WarmStart| match w {
+            WarmStart::Off => "--warm-start off",
+            WarmStart::Neighbour => "--warm-start neighbour",
+        };
+        format!(
+            "warm start {}, not {}",
+            warm(&old.warm_start),
+            warm(&new.warm_start)
+        )
     } else if old.base.settings != new.base.settings {
         "other settings".into()
     } else if old.base.model != new.base.model {
@@ -449,5 +507,82 @@ mod tests {
             let e = parse_speeds(bad).unwrap_err().to_string();
             assert!(e.contains(why), "{bad}: {e}");
         }
+    }
+
+    fn base() -> RunSpec {
+        use metab_optimise::driver::{Budget, SolverKind};
+        RunSpec::new(1.0, SolverKind::Cmaes, Budget::Evaluations(1), 1)
+    }
+
+    /// `--seeds` is capped as the speeds are, without overflow or allocation (issue #26,
+    /// item 7: `--seeds 18446744073709551615` panicked, a million seeds wrote a million
+    /// folders).
+    #[test]
+    fn seed_counts_are_capped() {
+        let new = |seeds: std::ops::RangeInclusive<u64>, speeds: &str| {
+            SweepPlan::new(
+                parse_speeds(speeds).unwrap(),
+                seeds,
+                base(),
+                StepTimeRule::Human,
+                [100, 100, 100],
+                WarmStart::Off,
+            )
+        };
+        for seeds in [0..=u64::MAX, 1..=u64::MAX, 1..=1_000_000, 1..=MAX_SEEDS + 1] {
+            let e = new(seeds.clone(), "1.2").unwrap_err().to_string();
+            assert!(e.contains("--seeds") && e.contains("at most"), "{seeds:?}: {e}");
+        }
+        assert_eq!(new(1..=MAX_SEEDS, "1.2").unwrap().seeds.len(), 1000);
+        let e = new(1..=1000, "0.5:2.5:0.1").unwrap_err().to_string();
+        assert!(e.contains("tasks: at most"), "{e}");
+    }
+
+    /// A folder whose task files were written by another sweep that stopped before its plan
+    /// (the old order wrote the plan last) runs this sweep's tasks, not the stale ones; and
+    /// the plan is now on disk before any task folder (issue #26, item 8).
+    #[test]
+    fn stale_task_files_without_a_plan_are_rewritten() {
+        let dir = std::env::temp_dir().join(format!("sweep-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let first = plan("0.8,1.2", WarmStart::Off);
+        let second = plan("1.0,1.4", WarmStart::Off);
+        for t in first.tasks() {
+            let d = task_dir(&dir, t.index);
+            std::fs::create_dir_all(&d).unwrap();
+            write_json_atomic(&d.join(TASK_FILE), &t).unwrap();
+        }
+        let mut seen_plan = Vec::new();
+        let tasks = prepare_with_progress(&dir, &second, &mut |_, _| {
+            seen_plan.push(dir.join(PLAN_FILE).exists());
+        })
+        .unwrap();
+        assert!(seen_plan.iter().all(|&b| b) && seen_plan.len() == 4);
+        for t in &tasks {
+            let on_disk: TaskSpec =
+                read_json_if_exists(&task_dir(&dir, t.index).join(TASK_FILE)).unwrap().unwrap();
+            assert_eq!(on_disk, *t);
+        }
+        // and the first sweep is now refused there
+        let e = prepare(&dir, &first).unwrap_err();
+        assert!(matches!(e, SweepError::DifferentSweep { .. }), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A mismatch names the options as the user types them (issue #26, item 13: it said
+    /// `step time Human, not Fixed(0.6)`).
+    #[test]
+    fn differences_are_in_the_options_words() {
+        let a = plan("1.2", WarmStart::Off);
+        let mut b = a.clone();
+        b.step_time = StepTimeRule::Fixed(0.6);
+        let d = describe_difference(&a, &b);
+        assert_eq!(d, "step time --cadence human, not --step-time 0.6");
+        let mut c = a.clone();
+        c.warm_start = WarmStart::Neighbour;
+        assert_eq!(
+            describe_difference(&a, &c),
+            "warm start --warm-start off, not --warm-start neighbour"
+        );
     }
 }

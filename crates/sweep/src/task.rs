@@ -156,12 +156,22 @@ pub fn write_status(
     )
 }
 
-/// Reads a task's result, if it has one.
+/// Reads a task's result, if it has one. A result file that does not parse as a result (a
+/// damaged or truncated `result.json`) is no result: the task is not done, runs again and
+/// replaces it (issue #26, item 13: it was counted as "already done").
 ///
 /// # Errors
 /// An unreadable result file.
 pub fn read_result(dir: &Path) -> Result<Option<TaskResult>, SweepError> {
-    read_json_if_exists(&dir.join(RESULT_FILE))
+    match read_json_if_exists(&dir.join(RESULT_FILE)) {
+        Err(SweepError::Json { .. }) => Ok(None),
+        other => other,
+    }
+}
+
+/// Whether the task in `dir` has a result ([`read_result`]).
+pub fn has_result(dir: &Path) -> bool {
+    matches!(read_result(dir), Ok(Some(_)))
 }
 
 /// Reads a task's status, if it has one.
@@ -178,7 +188,7 @@ pub fn model_source(files: &ModelFiles) -> ModelSource {
         model_path: files
             .mjcf
             .clone()
-            .unwrap_or_else(|| PathBuf::from(metab_gait::DEFAULT_MODEL_PATH)),
+            .unwrap_or_else(metab_gait::default_model_path),
         muscles_path: files.muscles.clone(),
         timestep_s: None,
     }
@@ -347,5 +357,22 @@ fn measure_gait(model: &GaitModel, params: &StepParams) -> (Option<GaitMetrics>,
             Err(e) => (None, Some(e.to_string())),
         },
         Err(e) => (None, Some(e.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A damaged `result.json` is not "already done" (issue #26, item 13).
+    #[test]
+    fn a_corrupt_result_is_no_result() {
+        let dir = std::env::temp_dir().join(format!("sweep-corrupt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert!(!has_result(&dir));
+        std::fs::write(dir.join(RESULT_FILE), "{\"task\": 3, \"fou").unwrap();
+        assert!(read_result(&dir).unwrap().is_none());
+        assert!(!has_result(&dir));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

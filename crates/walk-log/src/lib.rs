@@ -43,8 +43,8 @@ use metab_runlog::foxglove::{
     body_scene, FrameTransform, FrameTransforms, MuscleLine, SceneUpdate, SegmentLine,
 };
 use metab_runlog::{
-    EnergyState, GroundReaction, JointState, MuscleState, RunLog, RunLogWriter, RunMetadata,
-    Sampling, WriteSummary,
+    EnergyState, GroundReaction, JointState, MuscleState, RunLog, RunLogError, RunLogWriter,
+    RunMetadata, Sampling, WriteSummary,
 };
 use serde::{Deserialize, Serialize};
 
@@ -114,7 +114,7 @@ impl ModelSource {
     /// The default model (`models/gait2d.xml`, shipped muscles).
     pub fn shipped() -> Self {
         ModelSource {
-            model_path: PathBuf::from(metab_gait::DEFAULT_MODEL_PATH),
+            model_path: metab_gait::default_model_path(),
             muscles_path: None,
             timestep_s: None,
         }
@@ -145,12 +145,30 @@ impl ModelSource {
         Ok(model)
     }
 
-    /// SHA-256 of the MJCF and of the muscle file (the built-in text when shipped).
+    /// SHA-256 of the MJCF (with every file it includes, each as its length and bytes, when
+    /// it includes any) and of the muscle file (the built-in text when shipped).
     ///
     /// # Errors
     /// Unreadable files.
     pub fn hashes(&self) -> Result<(String, String)> {
-        let model = metab_runlog::sha256_file(&self.model_path)?;
+        // a model without includes keeps the hash of its bytes (as older logs have it);
+        // with includes, every file it loads counts (issue #26, item 5)
+        let files = metab_gait::mj::mjcf_files(&self.model_path);
+        let model = if files.len() <= 1 {
+            metab_runlog::sha256_file(&self.model_path)?
+        } else {
+            let mut all = Vec::new();
+            for f in &files {
+                let bytes = std::fs::read(f).map_err(|source| RunLogError::Io {
+                    action: "cannot read",
+                    path: f.clone(),
+                    source,
+                })?;
+                all.extend_from_slice(format!("{}\n", bytes.len()).as_bytes());
+                all.extend_from_slice(&bytes);
+            }
+            metab_runlog::sha256_hex(&all)
+        };
         let muscles = match &self.muscles_path {
             Some(p) => metab_runlog::sha256_file(p)?,
             None => metab_runlog::sha256_hex(metab_muscle::presets::UMB03_EIGHT_JSON.as_bytes()),
