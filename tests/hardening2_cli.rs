@@ -40,7 +40,8 @@ fn a_log_onto_an_input_is_refused() {
     std::fs::copy(STEP, &step).unwrap();
     std::fs::copy(MODEL, &model).unwrap();
     let (s, m) = (step.to_str().unwrap(), model.to_str().unwrap());
-    for target in [s, m, &format!("{}/./step.json", dir.display())] {
+    let dotted = format!("{}/./step.json", dir.display());
+    for target in [s, m, dotted.as_str()] {
         let before = (std::fs::read(&step).unwrap(), std::fs::read(&model).unwrap());
         let (code, _, err) = metab_in(&dir, &simulate_args(m, s, &["--log", target]));
         assert_eq!(code, 2, "{target}: {err}");
@@ -207,7 +208,7 @@ fn includes_ignore_the_working_directory_and_timestep_overrides() {
 #[test]
 fn huge_timesteps_are_refused() {
     let dir = fresh("timestep");
-    for dt in ["1000", "0.3", "10", "0", "-1", "nan", "inf"] {
+    for dt in ["1000", "0.3", "10", "0.0101", "0", "nan", "inf"] {
         let (code, out, err) = metab_in(
             &dir,
             &simulate_args(MODEL, STEP, &["--no-log", "--timestep", dt]),
@@ -256,7 +257,7 @@ fn threads_beyond_the_cores_are_capped() {
             "walk",
             "optimise",
             "--budget",
-            "12",
+            "18",
             "--quiet",
             "--threads",
             "5000",

@@ -112,6 +112,31 @@ impl Mjcf {
     }
 }
 
+/// `text` with what MuJoCo's parser (tinyxml2) accepts in comments but XML does not (`--`
+/// inside a comment, a `-` just before its `-->`) blanked, byte for byte the same length.
+fn lenient_comments(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains("<!--") {
+        return text.into();
+    }
+    let mut out = text.as_bytes().to_vec();
+    let mut i = 0;
+    while let Some(start) = text[i..].find("<!--").map(|p| p + i + 4) {
+        let Some(end) = text[start..].find("-->").map(|p| p + start) else {
+            break; // unterminated: the parser says so
+        };
+        for k in start..end {
+            let dash = |j: usize| text.as_bytes()[j] == b'-';
+            if dash(k) && ((k + 1 < end && dash(k + 1)) || (k > start && dash(k - 1)) || k + 1 == end)
+            {
+                out[k] = b' ';
+            }
+        }
+        i = end + 3;
+    }
+    // only ASCII '-' became ASCII ' ': still UTF-8
+    String::from_utf8(out).map_or_else(|_| text.into(), Into::into)
+}
+
 fn parse(text: &str) -> std::result::Result<roxmltree::Document<'_>, String> {
     let opts = roxmltree::ParsingOptions {
         allow_dtd: true,
@@ -140,6 +165,8 @@ fn gather(
     depth: usize,
     files: &mut Vec<PathBuf>,
 ) -> std::result::Result<String, String> {
+    let lenient = lenient_comments(text);
+    let text: &str = &lenient;
     let doc = parse(text).map_err(|e| format!("{label}: {e}"))?;
     if let Some(message) = crate::precheck::refuse_in(&doc, label) {
         return Err(message);
@@ -202,6 +229,18 @@ mod tests {
         fn drop(&mut self) {
             let _ = std::fs::remove_dir_all(&self.0);
         }
+    }
+
+    /// MuJoCo reads comments XML refuses (`--` inside, `--->`): so does the check (the
+    /// knee model's `<!-- a -- b -->` was refused as "not well-formed").
+    #[test]
+    fn comments_mujoco_reads_are_read() {
+        let xml = "<mujoco><!-- a -- b ---><!----><!-- x--y --><worldbody/></mujoco>";
+        let m = Mjcf::from_text(xml, Path::new(""), "t").unwrap();
+        assert!(m.text().ends_with("<worldbody/></mujoco>"), "{}", m.text());
+        let bad = "<mujoco><!-- -- --><geom pos=\"nan 0 0\"/></mujoco>";
+        let e = Mjcf::from_text(bad, Path::new(""), "t").unwrap_err().to_string();
+        assert!(e.contains("nan"), "{e}");
     }
 
     #[test]

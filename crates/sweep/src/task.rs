@@ -2,7 +2,7 @@
 //! the best gait of the tasks it depends on), in the task's folder, with an atomic
 //! result file and a status file.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::{SystemTime, UNIX_EPOCH};
