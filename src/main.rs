@@ -118,4 +118,3 @@ mod tests {
         assert_eq!(error_chain(&e), "outer: inner");
     }
 }
-

@@ -42,13 +42,19 @@ fn a_log_onto_an_input_is_refused() {
     let (s, m) = (step.to_str().unwrap(), model.to_str().unwrap());
     let dotted = format!("{}/./step.json", dir.display());
     for target in [s, m, dotted.as_str()] {
-        let before = (std::fs::read(&step).unwrap(), std::fs::read(&model).unwrap());
+        let before = (
+            std::fs::read(&step).unwrap(),
+            std::fs::read(&model).unwrap(),
+        );
         let (code, _, err) = metab_in(&dir, &simulate_args(m, s, &["--log", target]));
         assert_eq!(code, 2, "{target}: {err}");
         assert!(err.contains("is the input"), "{err}");
         assert_eq!(
             before,
-            (std::fs::read(&step).unwrap(), std::fs::read(&model).unwrap())
+            (
+                std::fs::read(&step).unwrap(),
+                std::fs::read(&model).unwrap()
+            )
         );
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -66,7 +72,12 @@ fn plot_never_replaces_its_log() {
     assert_eq!(code, 0, "{err}");
     let (_, _, err) = metab_in(
         &dir,
-        &["plot", log.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+        &[
+            "plot",
+            log.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
     );
     let names: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
@@ -80,7 +91,12 @@ fn plot_never_replaces_its_log() {
     let before = std::fs::read(&named).unwrap();
     let (code, _, err) = metab_in(
         &dir,
-        &["plot", named.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+        &[
+            "plot",
+            named.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
     );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("is the input"), "{err}");
@@ -101,7 +117,10 @@ fn device_logs_are_refused_and_the_device_kept() {
         assert_eq!(code, 2, "{dev}: {err}");
         assert!(err.contains("not a regular file"), "{err}");
         let meta = std::fs::metadata(dev).unwrap();
-        assert!(meta.file_type().is_char_device(), "{dev} is no longer a device");
+        assert!(
+            meta.file_type().is_char_device(),
+            "{dev} is no longer a device"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -120,7 +139,10 @@ fn hidden_nans_are_refused_quickly() {
     let head = r#"<geom name="head" type="sphere" pos="0 0 0.68" size="0.1"/>"#;
     assert!(std::fs::read_to_string(MODEL).unwrap().contains(head));
     let reference = model_with(&dir, "ref.xml", |t| {
-        t.replace(head, r#"<geom name="head" type="sphere" pos="0 &#110;an 0.68" size="0.1"/>"#)
+        t.replace(
+            head,
+            r#"<geom name="head" type="sphere" pos="0 &#110;an 0.68" size="0.1"/>"#,
+        )
     });
     let apostrophe = model_with(&dir, "apos.xml", |t| {
         t.replace(
@@ -143,8 +165,10 @@ fn hidden_nans_are_refused_quickly() {
         (&included, "head.xml", "<geom pos=\"0 0 nan\">"),
     ] {
         let t0 = Instant::now();
-        let (code, _, err) =
-            metab_in(&dir, &simulate_args(model.to_str().unwrap(), STEP, &["--no-log"]));
+        let (code, _, err) = metab_in(
+            &dir,
+            &simulate_args(model.to_str().unwrap(), STEP, &["--no-log"]),
+        );
         assert!(t0.elapsed() < Duration::from_secs(20));
         assert_eq!(code, 2, "{file}: {err}");
         assert!(err.contains(file) && err.contains(attr), "{file}: {err}");
@@ -239,7 +263,10 @@ fn huge_seed_counts_are_refused() {
             ],
         );
         assert_eq!(code, 2, "--seeds {n}: {err}");
-        assert!(err.contains("--seeds") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.contains("--seeds") && !err.contains("panicked"),
+            "{err}"
+        );
         assert!(!out.join("tasks").exists());
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -283,14 +310,18 @@ fn a_copied_binary_runs_without_its_build_tree() {
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
     let hidden = Command::new("unshare")
         .args(["-m", "--propagation", "private", "sh", "-c"])
-        .arg(format!("mount -t tmpfs tmpfs {models} && test ! -e {models}/gait2d.xml"))
+        .arg(format!(
+            "mount -t tmpfs tmpfs {models} && test ! -e {models}/gait2d.xml"
+        ))
         .status()
         .is_ok_and(|s| s.success());
     let runs = |args: &[&str]| {
         let mut c = if hidden {
             let mut c = Command::new("unshare");
             c.args(["-m", "--propagation", "private", "sh", "-c"])
-                .arg(format!("mount -t tmpfs tmpfs {models} && exec \"$0\" \"$@\""))
+                .arg(format!(
+                    "mount -t tmpfs tmpfs {models} && exec \"$0\" \"$@\""
+                ))
                 .arg(&bin);
             c
         } else {
@@ -314,7 +345,10 @@ fn a_copied_binary_runs_without_its_build_tree() {
         step.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "walk simulate (hidden tree: {hidden}): {err}");
-    assert!(out.contains("models-"), "the model came from the cache: {out}");
+    assert!(
+        out.contains("models-"),
+        "the model came from the cache: {out}"
+    );
     let (code, _, err) = runs(&["reproduce", "--quick"]);
     assert_eq!(code, 0, "reproduce --quick (hidden tree: {hidden}): {err}");
     assert!(std::fs::read_dir(&cache).unwrap().next().is_some());

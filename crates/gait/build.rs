@@ -29,7 +29,10 @@ fn main() {
     let mut code = String::from("&[\n");
     for (rel, p) in &files {
         println!("cargo:rerun-if-changed={}", p.display());
-        code += &format!("    ({rel:?}, include_bytes!({:?})),\n", p.display().to_string());
+        code += &format!(
+            "    ({rel:?}, include_bytes!({:?})),\n",
+            p.display().to_string()
+        );
     }
     code += "]\n";
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR")).join("models.rs");

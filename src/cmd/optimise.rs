@@ -432,10 +432,7 @@ pub(crate) fn model_files(
 /// Where a run's model comes from (older runs without model files: the shipped model).
 fn model_source(files: &ModelFiles) -> ModelSource {
     ModelSource {
-        model_path: files
-            .mjcf
-            .clone()
-            .unwrap_or_else(default_model_path),
+        model_path: files.mjcf.clone().unwrap_or_else(default_model_path),
         muscles_path: files.muscles.clone(),
         timestep_s: None,
     }

@@ -102,9 +102,8 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             .sections
             .push(super::reproduce_walk::gait_section(g));
     }
-    let curve = super::reproduce_walk::step_time_curve(
-        &super::reproduce_walk::step_time_curve_path(),
-    )?;
+    let curve =
+        super::reproduce_walk::step_time_curve(&super::reproduce_walk::step_time_curve_path())?;
     let curve_fig = curve.map(|(section, fig)| {
         result.report.sections.push(section);
         fig

@@ -12,7 +12,6 @@ use serde::Serialize;
 
 use super::walk_log::{self, ModelSource};
 
-
 /// Section id of the walking rows.
 pub const SECTION_ID: &str = "walk";
 

@@ -20,8 +20,8 @@ use metab_sweep::gather::SweepReport;
 use metab_sweep::local::{run_local, LocalEvent};
 use metab_sweep::slurm::{self, SlurmOptions, EXIT_BUSY};
 use metab_sweep::{
-    gather, parse_speeds, prepare_with_progress, run_task, task_dir, task_states, SweepError, SweepPlan,
-    TaskProgress, TaskRun, WarmStart, SWEEP_LOCK,
+    gather, parse_speeds, prepare_with_progress, run_task, task_dir, task_states, SweepError,
+    SweepPlan, TaskProgress, TaskRun, WarmStart, SWEEP_LOCK,
 };
 
 /// Where the tasks run.
@@ -225,7 +225,10 @@ pub fn run(a: SweepArgs) -> anyhow::Result<ExitCode> {
         if total >= metab_sweep::plan::PROGRESS_FROM_TASKS
             && (done % metab_sweep::plan::PROGRESS_FROM_TASKS == 0 || done == total)
         {
-            eprintln!("sweep {}: wrote {done} of {total} task folders", out.display());
+            eprintln!(
+                "sweep {}: wrote {done} of {total} task folders",
+                out.display()
+            );
         }
     })?;
     let stop = stop_flag()?;

@@ -122,10 +122,7 @@ fn load_model(a: &ModelArgs, timestep: Option<f64>) -> anyhow::Result<(GaitModel
     let muscles = source
         .load()
         .with_context(|| format!("loading muscles {source}"))?;
-    let path = a
-        .model
-        .clone()
-        .unwrap_or_else(default_model_path);
+    let path = a.model.clone().unwrap_or_else(default_model_path);
     let model =
         GaitModel::load_matching_contact(&path, &muscles, GaitOptions::default(), timestep)?;
     let shown = std::fs::canonicalize(&path).unwrap_or(path);
@@ -203,11 +200,7 @@ fn run_simulate(mut a: SimulateArgs) -> anyhow::Result<ExitCode> {
         ..SimOptions::default()
     };
     let source = super::walk_log::ModelSource {
-        model_path: a
-            .model
-            .model
-            .clone()
-            .unwrap_or_else(default_model_path),
+        model_path: a.model.model.clone().unwrap_or_else(default_model_path),
         muscles_path: muscles_file(a.model.muscles.as_deref()),
         timestep_s: a.timestep,
     };

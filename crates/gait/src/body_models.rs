@@ -43,10 +43,7 @@ pub fn repository_model(name: &str) -> Result<PathBuf, GaitError> {
 /// # Errors
 /// As [`repository_model`].
 pub fn step_body(name: Option<&str>) -> Result<PathBuf, GaitError> {
-    name.map_or_else(
-        || Ok(crate::default_model_path()),
-        repository_model,
-    )
+    name.map_or_else(|| Ok(crate::default_model_path()), repository_model)
 }
 
 /// The body of the shipped gait as a path ([`SHIPPED_GAIT_BODY`]): the default body of

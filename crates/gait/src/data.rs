@@ -45,7 +45,8 @@ fn resolve() -> PathBuf {
     let built = Path::new(BUILD_MODELS_DIR);
     let ignore_built = std::env::var_os(IGNORE_BUILD_TREE_ENV).is_some_and(|v| v == "1");
     if !ignore_built && built.join("gait2d.xml").is_file() {
-        return built.to_owned();
+        // (named without the crate's `../..` in messages and logs)
+        return built.canonicalize().unwrap_or_else(|_| built.to_owned());
     }
     match extract() {
         Ok(dir) => dir,

@@ -124,17 +124,25 @@ fn lenient_comments(text: &str) -> std::borrow::Cow<'_, str> {
         let Some(end) = text[start..].find("-->").map(|p| p + start) else {
             break; // unterminated: the parser says so
         };
-        for k in start..end {
-            let dash = |j: usize| text.as_bytes()[j] == b'-';
-            if dash(k) && ((k + 1 < end && dash(k + 1)) || (k > start && dash(k - 1)) || k + 1 == end)
+        let dash = |j: usize| text.as_bytes()[j] == b'-';
+        for (k, byte) in out.iter_mut().enumerate().take(end).skip(start) {
+            if dash(k)
+                && ((k + 1 < end && dash(k + 1)) || (k > start && dash(k - 1)) || k + 1 == end)
             {
-                out[k] = b' ';
+                *byte = b' ';
             }
         }
         i = end + 3;
     }
     // only ASCII '-' became ASCII ' ': still UTF-8
     String::from_utf8(out).map_or_else(|_| text.into(), Into::into)
+}
+
+/// Whether `text` parses as XML (comments as MuJoCo reads them). A text that does not is
+/// handed to MuJoCo as it is (its parser's message names the problem), after the text scan
+/// of issue #17 ([`crate::precheck`]); its includes are then MuJoCo's to resolve.
+pub(crate) fn well_formed(text: &str) -> bool {
+    parse(&lenient_comments(text)).is_ok()
 }
 
 fn parse(text: &str) -> std::result::Result<roxmltree::Document<'_>, String> {
@@ -239,7 +247,9 @@ mod tests {
         let m = Mjcf::from_text(xml, Path::new(""), "t").unwrap();
         assert!(m.text().ends_with("<worldbody/></mujoco>"), "{}", m.text());
         let bad = "<mujoco><!-- -- --><geom pos=\"nan 0 0\"/></mujoco>";
-        let e = Mjcf::from_text(bad, Path::new(""), "t").unwrap_err().to_string();
+        let e = Mjcf::from_text(bad, Path::new(""), "t")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("nan"), "{e}");
     }
 
@@ -257,8 +267,11 @@ mod tests {
             r#"<mujoco><include file="b.xml"/><option gravity="0 0 -9"/></mujoco>"#,
         )
         .unwrap();
-        std::fs::write(dir.0.join("sub/b.xml"), r#"<mujoco><size nuser_geom="1"/></mujoco>"#)
-            .unwrap();
+        std::fs::write(
+            dir.0.join("sub/b.xml"),
+            r#"<mujoco><size nuser_geom="1"/></mujoco>"#,
+        )
+        .unwrap();
         let m = Mjcf::read(dir.0.join("main.xml")).unwrap();
         assert_eq!(
             m.text(),
@@ -274,11 +287,17 @@ mod tests {
         )
         .unwrap();
         let e = Mjcf::read(dir.0.join("main.xml")).unwrap_err().to_string();
-        assert!(e.contains("sub/b.xml, line 2: <geom pos=\"0 nan 0\">"), "{e}");
+        assert!(
+            e.contains("sub/b.xml, line 2: <geom pos=\"0 nan 0\">"),
+            "{e}"
+        );
 
         // a cycle ends at the depth limit
-        std::fs::write(dir.0.join("sub/b.xml"), r#"<mujoco><include file="b.xml"/></mujoco>"#)
-            .unwrap();
+        std::fs::write(
+            dir.0.join("sub/b.xml"),
+            r#"<mujoco><include file="b.xml"/></mujoco>"#,
+        )
+        .unwrap();
         let e = Mjcf::read(dir.0.join("main.xml")).unwrap_err().to_string();
         assert!(e.contains("nested deeper"), "{e}");
     }

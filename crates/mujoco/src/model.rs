@@ -74,8 +74,24 @@ impl Model {
     /// missing, malformed, refused by the check, or does not compile (MuJoCo's message).
     pub fn from_xml_file(path: impl AsRef<Path>) -> Result<Model> {
         let path = path.as_ref();
-        // a file that is not text is left to MuJoCo's own message
-        if std::fs::read_to_string(path).is_err() {
+        // a file that is not text, or not well-formed XML, is left to MuJoCo's own message
+        // (after the text scan for numbers it hangs on)
+        let text = std::fs::read_to_string(path);
+        if let Ok(text) = &text {
+            if !crate::mjcf::well_formed(text) {
+                let origin = path.display().to_string();
+                if let Some(message) = crate::precheck::refuse_text(text) {
+                    return Err(Error::Load { origin, message });
+                }
+                let c_path =
+                    CString::new(path.as_os_str().as_bytes()).map_err(|_| Error::Load {
+                        origin: origin.clone(),
+                        message: "path contains a NUL byte".into(),
+                    })?;
+                return Model::load(&c_path, None, origin);
+            }
+        }
+        if text.is_err() {
             let origin = path.display().to_string();
             let c_path = CString::new(path.as_os_str().as_bytes()).map_err(|_| Error::Load {
                 origin: origin.clone(),
@@ -115,13 +131,12 @@ impl Model {
             None => (STRING_MODEL_NAME.to_owned(), STRING_MODEL_NAME.to_owned()),
         };
         let mut vfs = Vfs::new();
-        vfs.add(&vfs_name, mjcf.text().as_bytes())
-            .map_err(|e| {
-                load_err(match e {
-                    AddError::TooLarge => "MJCF longer than 2 GiB".into(),
-                    AddError::Refused(m) => m,
-                })
-            })?;
+        vfs.add(&vfs_name, mjcf.text().as_bytes()).map_err(|e| {
+            load_err(match e {
+                AddError::TooLarge => "MJCF longer than 2 GiB".into(),
+                AddError::Refused(m) => m,
+            })
+        })?;
         Model::load(&filename, Some(&vfs), origin)
     }
 
@@ -138,6 +153,25 @@ impl Model {
                 origin: origin.into(),
                 message: "empty MJCF string".into(),
             });
+        }
+        if !crate::mjcf::well_formed(xml) {
+            if let Some(message) = crate::precheck::refuse_text(xml) {
+                return Err(Error::Load {
+                    origin: origin.into(),
+                    message,
+                });
+            }
+            guard::check_version()?;
+            let mut vfs = Vfs::new();
+            vfs.add(STRING_MODEL_NAME, xml.as_bytes())
+                .map_err(|e| Error::Load {
+                    origin: origin.into(),
+                    message: match e {
+                        AddError::TooLarge => "MJCF string longer than 2 GiB".into(),
+                        AddError::Refused(m) => m,
+                    },
+                })?;
+            return Model::load(STRING_MODEL_NAME, Some(&vfs), origin.into());
         }
         Model::from_mjcf(&Mjcf::from_text(xml, Path::new(""), origin)?)
     }

@@ -108,6 +108,58 @@ const TEXT: &[&str] = &[
     "bodyname",
 ];
 
+/// The text scan of issue #17, for a file that is not well-formed XML (which MuJoCo's
+/// parser may still read): the first number of `xml` that MuJoCo cannot survive, or `None`.
+/// It does not decode character references nor follow includes.
+pub(crate) fn refuse_text(xml: &str) -> Option<String> {
+    let bytes = xml.as_bytes();
+    let mut i = 0;
+    let mut element = "";
+    while i < bytes.len() {
+        if xml[i..].starts_with("<!--") {
+            i = xml[i..].find("-->").map_or(bytes.len(), |e| i + e + 3);
+            continue;
+        }
+        match bytes[i] {
+            b'<' => {
+                let start = i + 1;
+                let end = xml[start..]
+                    .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+                    .map_or(bytes.len(), |e| start + e);
+                element = &xml[start..end];
+                i = end;
+            }
+            b'"' | b'\'' => {
+                // an attribute value: its name is the word before `=`
+                let quote = bytes[i];
+                let vstart = i + 1;
+                let vend = xml[vstart..]
+                    .find(quote as char)
+                    .map_or(bytes.len(), |e| vstart + e);
+                let before = xml[..i].trim_end();
+                if let Some(before) = before.strip_suffix('=') {
+                    let before = before.trim_end();
+                    let name_start = before
+                        .rfind(|c: char| c.is_whitespace() || c == '<')
+                        .map_or(0, |p| p + 1);
+                    let attr = &before[name_start..];
+                    if let Some(why) = check(attr, &xml[vstart..vend]) {
+                        let line = xml[..i].matches('\n').count() + 1;
+                        return Some(format!(
+                            "line {line}: <{element} {attr}=\"{}\">: {why} (refused before \
+                             MuJoCo 2.2, which hangs or steps forever on such values)",
+                            short(&xml[vstart..vend])
+                        ));
+                    }
+                }
+                i = vend + 1;
+            }
+            _ => i += 1,
+        }
+    }
+    None
+}
+
 /// The first number of the parsed file `doc` (named `label` in messages) that MuJoCo
 /// cannot survive, described (file, line, element, attribute, why), or `None`.
 pub(crate) fn refuse_in(doc: &roxmltree::Document<'_>, label: &str) -> Option<String> {
@@ -216,14 +268,19 @@ mod tests {
         assert!(refuse(r#"<motor gear="1e11"/>"#).is_none());
         assert!(refuse(r#"<a><!-- <geom pos="nan"/> --><geom pos="1 2 3"/></a>"#).is_none());
         let m = refuse("<a>\n<option timestep=\"0\"/></a>").unwrap();
-        assert!(m.starts_with("m.xml, line 2: <option timestep=\"0\">"), "{m}");
+        assert!(
+            m.starts_with("m.xml, line 2: <option timestep=\"0\">"),
+            "{m}"
+        );
     }
 
     /// What the text scanner of issue #17 missed (issue #26, item 3): character
     /// references, an apostrophe in element text, hexadecimal floats.
     #[test]
     fn escapes_text_and_hex_are_seen_through() {
-        assert!(refuse(r#"<geom pos="&#110;an 0.02 0"/>"#).unwrap().contains("nan"));
+        assert!(refuse(r#"<geom pos="&#110;an 0.02 0"/>"#)
+            .unwrap()
+            .contains("nan"));
         assert!(refuse(r#"<geom pos="&#x6e;&#97;n 0 0"/>"#).is_some());
         let m = refuse("<a><b>it's</b><geom pos=\"nan 0 0\"/></a>").unwrap();
         assert!(m.contains("<geom pos=\"nan 0 0\">"), "{m}");

@@ -142,7 +142,8 @@ mod tests {
         check_output(&other, &[&input]).unwrap();
         check_output(&dir.join("new.mcap"), &[&input]).unwrap();
         for dev in ["/dev/null", "/dev/stdout"] {
-            if Path::new(dev).exists() {
+            // (/dev/stdout is a regular file when the tests' output goes to one)
+            if Path::new(dev).exists() && !std::fs::metadata(dev).is_ok_and(|m| m.is_file()) {
                 let e = check_output(Path::new(dev), &[&input]).unwrap_err();
                 assert!(matches!(e, OutputError::NotRegular { .. }), "{e}");
             }

@@ -194,7 +194,9 @@ fn devices_are_refused_and_left_alone() {
         assert!(!metab_runlog::partial_path(path).exists(), "{dev}");
     }
     let meta = std::fs::metadata("/dev/null").expect("stat");
-    assert!(std::os::unix::fs::FileTypeExt::is_char_device(&meta.file_type()));
+    assert!(std::os::unix::fs::FileTypeExt::is_char_device(
+        &meta.file_type()
+    ));
 }
 
 /// An earlier log at the target stays byte for byte intact while a new run writes, and

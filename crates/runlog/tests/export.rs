@@ -163,8 +163,10 @@ fn file_exports_are_atomic() {
     assert!(text.starts_with("walk\nversion=1\nnRows=4\n"), "{text}");
     assert!(!metab_runlog::partial_path(&path).exists());
 
-    let err = write_to_file(dir.join("no/such/dir.csv"), &[], |w| write_joint_csv(&log, w))
-        .expect_err("no folder");
+    let err = write_to_file(dir.join("no/such/dir.csv"), &[], |w| {
+        write_joint_csv(&log, w)
+    })
+    .expect_err("no folder");
     assert!(err.to_string().contains("no/such/dir.csv.partial"), "{err}");
 }
 
@@ -184,5 +186,7 @@ fn exports_refuse_inputs_and_devices() {
     assert!(err.to_string().contains("a device"), "{err}");
     assert!(!metab_runlog::partial_path(null).exists());
     let meta = std::fs::metadata(null).expect("stat");
-    assert!(std::os::unix::fs::FileTypeExt::is_char_device(&meta.file_type()));
+    assert!(std::os::unix::fs::FileTypeExt::is_char_device(
+        &meta.file_type()
+    ));
 }

@@ -531,7 +531,10 @@ mod tests {
         };
         for seeds in [0..=u64::MAX, 1..=u64::MAX, 1..=1_000_000, 1..=MAX_SEEDS + 1] {
             let e = new(seeds.clone(), "1.2").unwrap_err().to_string();
-            assert!(e.contains("--seeds") && e.contains("at most"), "{seeds:?}: {e}");
+            assert!(
+                e.contains("--seeds") && e.contains("at most"),
+                "{seeds:?}: {e}"
+            );
         }
         assert_eq!(new(1..=MAX_SEEDS, "1.2").unwrap().seeds.len(), 1000);
         let e = new(1..=1000, "0.5:2.5:0.1").unwrap_err().to_string();
@@ -559,8 +562,9 @@ mod tests {
         .unwrap();
         assert!(seen_plan.iter().all(|&b| b) && seen_plan.len() == 4);
         for t in &tasks {
-            let on_disk: TaskSpec =
-                read_json_if_exists(&task_dir(&dir, t.index).join(TASK_FILE)).unwrap().unwrap();
+            let on_disk: TaskSpec = read_json_if_exists(&task_dir(&dir, t.index).join(TASK_FILE))
+                .unwrap()
+                .unwrap();
             assert_eq!(on_disk, *t);
         }
         // and the first sweep is now refused there
