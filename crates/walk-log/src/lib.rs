@@ -717,6 +717,48 @@ pub fn simulate_and_log(
 mod tests {
     use super::*;
 
+    /// A run's model hash covers every file the MJCF includes (issue #26, item 5: a
+    /// changed included body was accepted by `--resume`); a model without includes keeps
+    /// the hash of its bytes.
+    #[test]
+    fn model_hashes_cover_included_files() {
+        let dir = std::env::temp_dir().join(format!("walk-log-inc-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = std::fs::read_to_string(metab_gait::DEFAULT_MODEL_PATH).unwrap();
+        let (start, end) = (text.find("<size ").unwrap(), text.find("<visual>").unwrap());
+        let main = format!(
+            "{}<include file=\"size.xml\"/>{}",
+            &text[..start],
+            &text[end..]
+        );
+        std::fs::write(dir.join("main.xml"), main).unwrap();
+        std::fs::write(
+            dir.join("size.xml"),
+            format!("<mujoco>{}</mujoco>", &text[start..end]),
+        )
+        .unwrap();
+        let source = |p: &Path| ModelSource {
+            model_path: p.to_owned(),
+            muscles_path: None,
+            timestep_s: None,
+        };
+        let main = dir.join("main.xml");
+        let before = source(&main).hashes().unwrap().0;
+        std::fs::write(
+            dir.join("size.xml"),
+            format!("<mujoco>{} </mujoco>", &text[start..end]),
+        )
+        .unwrap();
+        assert_ne!(before, source(&main).hashes().unwrap().0);
+        let plain = Path::new(metab_gait::DEFAULT_MODEL_PATH);
+        assert_eq!(
+            source(plain).hashes().unwrap().0,
+            metab_runlog::sha256_file(plain).unwrap()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn sampling_checks_its_options() {
         let s = sampling(0.002, 2, None).unwrap();
