@@ -39,7 +39,7 @@ impl Mjcf {
         let origin = path.display().to_string();
         let load = |message: String| Error::Load {
             origin: origin.clone(),
-            message,
+            message: unprefixed(&origin, message),
         };
         let text = std::fs::read_to_string(path)
             .map_err(|e| load(format!("cannot read {origin}: {e}")))?;
@@ -64,7 +64,7 @@ impl Mjcf {
         let mut files = Vec::new();
         let text = gather(xml, origin, dir, 0, &mut files).map_err(|message| Error::Load {
             origin: origin.to_owned(),
-            message,
+            message: unprefixed(origin, message),
         })?;
         Ok(Mjcf {
             origin: origin.to_owned(),
@@ -110,6 +110,16 @@ impl Mjcf {
     pub fn has_includes(&self) -> bool {
         self.includes
     }
+}
+
+/// `message` without a leading `origin, ` or `origin: ` ([`Error::Load`] names the
+/// origin already: a refused number of the main file read "cannot load MJCF m.xml: m.xml,
+/// line 3: ..."); messages about an included file keep its name.
+fn unprefixed(origin: &str, message: String) -> String {
+    [", ", ": "]
+        .iter()
+        .find_map(|sep| message.strip_prefix(&format!("{origin}{sep}")))
+        .map_or(message.clone(), str::to_owned)
 }
 
 /// `text` with what MuJoCo's parser (tinyxml2) accepts in comments but XML does not (`--`
