@@ -13,7 +13,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use metab_gait::{ContactKind, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{default_model_path, ContactKind, SimOptions, StepParams};
 use metab_optimise::driver::{
     run_search_locked, Budget, Invocation, Manifest, ModelFiles, ProgressLine, ProgressSink,
     RunLock, RunSpec, SolverKind,
@@ -215,9 +215,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
         spec.validate()?;
         Some(spec)
     };
-    if let Some(t) = a.threads {
-        anyhow::ensure!(t >= 1, "--threads must be at least 1");
-    }
+    let threads = super::cap_threads(a.threads)?;
     // The run log (MCAP): one /optimiser record per generation, flushed as it goes.
     let logged_spec = match &spec {
         Some(s) => s.clone(),
@@ -269,7 +267,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
     let inv = Invocation {
         out: a.out.clone(),
         resume: a.resume,
-        threads: a.threads,
+        threads,
         stop: None,
     };
     // One optimiser per directory (issue #17, item 6): the lock comes before anything is
@@ -402,10 +400,7 @@ pub fn run(a: OptimiseArgs) -> anyhow::Result<ExitCode> {
 /// Where a run's model comes from (older runs without model files: the shipped model).
 fn model_source(files: &ModelFiles) -> ModelSource {
     ModelSource {
-        model_path: files
-            .mjcf
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(DEFAULT_MODEL_PATH)),
+        model_path: files.mjcf.clone().unwrap_or_else(default_model_path),
         muscles_path: files.muscles.clone(),
         timestep_s: None,
     }

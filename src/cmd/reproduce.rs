@@ -90,6 +90,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         git_commit: super::walk_log::git_commit(),
         ..WalkInputs::default()
     };
+    if let Some(dir) = &args.sweep {
+        let sweep_file = dir.join("sweep.json");
+        anyhow::ensure!(
+            sweep_file.exists(),
+            "--sweep: {} does not exist (gather the sweep first: metab walk sweep ... --out DIR)",
+            sweep_file.display()
+        );
+    }
     let mut full = full_report(&set, &settings, &inputs).context("reproducing the paper")?;
     if let (Some(dir), Some(written)) = (&args.out, &full.walking.log_written) {
         eprintln!("wrote {}", super::walk_log::describe(written));

@@ -10,7 +10,7 @@ use clap::{Args, Subcommand};
 use metab_gait::calibration::{calibration_report, format_report, format_table};
 use metab_gait::metrics::{gait_metrics, GaitMetrics};
 use metab_gait::params::RecordOptions;
-use metab_gait::{simulate, GaitModel, GaitOptions, SimOptions, StepParams, DEFAULT_MODEL_PATH};
+use metab_gait::{default_model_path, simulate, GaitModel, GaitOptions, SimOptions, StepParams};
 use serde::Serialize;
 
 use super::walk_args::{muscle_source, muscles_file};
@@ -112,10 +112,7 @@ fn load_model(a: &ModelArgs, timestep: Option<f64>) -> anyhow::Result<(GaitModel
     let muscles = source
         .load()
         .with_context(|| format!("loading muscles {source}"))?;
-    let path = a
-        .model
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_MODEL_PATH));
+    let path = a.model.clone().unwrap_or_else(default_model_path);
     let model =
         GaitModel::load_matching_contact(&path, &muscles, GaitOptions::default(), timestep)?;
     let shown = std::fs::canonicalize(&path).unwrap_or(path);
@@ -193,11 +190,7 @@ fn run_simulate(mut a: SimulateArgs) -> anyhow::Result<ExitCode> {
         ..SimOptions::default()
     };
     let source = super::walk_log::ModelSource {
-        model_path: a
-            .model
-            .model
-            .clone()
-            .unwrap_or_else(|| DEFAULT_MODEL_PATH.into()),
+        model_path: a.model.model.clone().unwrap_or_else(default_model_path),
         muscles_path: muscles_file(a.model.muscles.as_deref()),
         timestep_s: a.timestep,
     };

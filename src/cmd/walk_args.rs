@@ -84,7 +84,8 @@ pub fn model_files(mjcf: Option<&Path>, muscles: Option<&Path>) -> anyhow::Resul
     let absolute = |flag: &str, p: &Path| {
         std::fs::canonicalize(p).with_context(|| format!("{flag} {}", p.display()))
     };
-    let mjcf = absolute("--model", mjcf.unwrap_or(DEFAULT_MODEL_PATH.as_ref()))?;
+    let default = metab_gait::default_model_path();
+    let mjcf = absolute("--model", mjcf.unwrap_or(&default))?;
     let muscles = muscles_file(muscles)
         .map(|p| absolute("--muscles", &p))
         .transpose()?;

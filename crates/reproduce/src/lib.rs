@@ -312,7 +312,7 @@ impl FullReport {
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ReproduceError> {
         let write_text = |name: &str, text: String| -> Result<PathBuf, ReproduceError> {
             let path = dir.join(name);
-            metab_runlog::export::write_to_file(&path, |w| {
+            metab_runlog::export::write_to_file(&path, &[], |w| {
                 std::io::Write::write_all(w, text.as_bytes()).map_err(Into::into)
             })?;
             Ok(path)

@@ -23,38 +23,19 @@ use crate::plot::{Figure, Plot, Style};
 use crate::report::{Band, Row, Section};
 use crate::ReproduceError;
 
-/// The shipped optimised gait at 1.2 m/s (written by `metab walk search`).
-pub const SHIPPED_GAIT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/walk-1.2.json");
-
-/// The shipped cost-of-transport-vs-step-time table (`models/step-time-curve.json`,
-/// written by `crates/optimise/examples/step_time_curve.rs`).
-pub const STEP_TIME_CURVE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../models/step-time-curve.json"
-);
-
-/// The shipped speed sweep folder (`metab walk sweep --out DIR`).
-pub const SHIPPED_SWEEP: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/sweep-1");
-
-/// `path` without its `..` detours when it exists (the report names the files it read),
-/// else as given.
-pub(crate) fn tidy(path: &str) -> PathBuf {
-    std::fs::canonicalize(path).unwrap_or_else(|_| PathBuf::from(path))
-}
-
 /// The default gait file, as a path.
 pub fn shipped_gait() -> PathBuf {
-    tidy(SHIPPED_GAIT)
+    metab_gait::data::model_file("walk-1.2.json")
 }
 
 /// The shipped step-time curve file, as a path.
 pub fn shipped_step_time_curve() -> PathBuf {
-    tidy(STEP_TIME_CURVE)
+    metab_gait::data::model_file("step-time-curve.json")
 }
 
 /// The shipped speed sweep folder, as a path.
 pub fn shipped_sweep() -> PathBuf {
-    tidy(SHIPPED_SWEEP)
+    metab_gait::data::model_file("sweep-1")
 }
 
 /// Section id of the walking rows.

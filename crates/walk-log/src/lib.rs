@@ -61,8 +61,8 @@ use metab_runlog::foxglove::{
     body_scene, FrameTransform, FrameTransforms, MuscleLine, SceneUpdate, SegmentLine,
 };
 use metab_runlog::{
-    EnergyState, GroundReaction, JointState, MuscleState, RunLog, RunLogWriter, RunMetadata,
-    Sampling, WriteSummary,
+    EnergyState, GroundReaction, JointState, MuscleState, RunLog, RunLogError, RunLogWriter,
+    RunMetadata, Sampling, WriteSummary,
 };
 use serde::{Deserialize, Serialize};
 
@@ -133,7 +133,7 @@ impl ModelSource {
     /// The default model (`models/gait2d.xml`, shipped muscles).
     pub fn shipped() -> Self {
         ModelSource {
-            model_path: PathBuf::from(metab_gait::DEFAULT_MODEL_PATH),
+            model_path: metab_gait::default_model_path(),
             muscles_path: None,
             timestep_s: None,
         }
@@ -164,12 +164,30 @@ impl ModelSource {
         Ok(model)
     }
 
-    /// SHA-256 of the MJCF and of the muscle file (the built-in text when shipped).
+    /// SHA-256 of the MJCF (with every file it includes, each as its length and bytes, when
+    /// it includes any) and of the muscle file (the built-in text when shipped).
     ///
     /// # Errors
     /// Unreadable files.
     pub fn hashes(&self) -> Result<(String, String)> {
-        let model = metab_runlog::sha256_file(&self.model_path)?;
+        // a model without includes keeps the hash of its bytes (as older logs have it);
+        // with includes, every file it loads counts (issue #26, item 5)
+        let files = metab_gait::mj::mjcf_files(&self.model_path);
+        let model = if files.len() <= 1 {
+            metab_runlog::sha256_file(&self.model_path)?
+        } else {
+            let mut all = Vec::new();
+            for f in &files {
+                let bytes = std::fs::read(f).map_err(|source| RunLogError::Io {
+                    action: "cannot read",
+                    path: f.clone(),
+                    source,
+                })?;
+                all.extend_from_slice(format!("{}\n", bytes.len()).as_bytes());
+                all.extend_from_slice(&bytes);
+            }
+            metab_runlog::sha256_hex(&all)
+        };
         let muscles = match &self.muscles_path {
             Some(p) => metab_runlog::sha256_file(p)?,
             None => metab_runlog::sha256_hex(metab_muscle::presets::UMB03_EIGHT_JSON.as_bytes()),
@@ -605,8 +623,19 @@ impl WalkLog {
     /// Starts the log at `path` (before simulating, so an unwritable folder fails first).
     ///
     /// # Errors
-    /// Unwritable path, unreadable model files.
+    /// Unwritable path, unreadable model files, a path that is one of the run's input files
+    /// or a device ([`metab_runlog::OutputError`] inside [`WalkLogError::Start`]).
     pub fn create(path: &Path, inputs: &LogInputs<'_>) -> Result<Self> {
+        // never write the log over one of the files the run reads (issue #26, item 1)
+        let read: Vec<&Path> = [Some(inputs.source.model_path.as_path())]
+            .into_iter()
+            .chain([inputs.source.muscles_path.as_deref(), inputs.excitations])
+            .flatten()
+            .collect();
+        metab_runlog::check_output(path, &read).map_err(|e| WalkLogError::Start {
+            path: path.to_owned(),
+            source: e.into(),
+        })?;
         let meta = metadata(inputs)?;
         let writer = RunLogWriter::create(path, &meta).map_err(|source| WalkLogError::Start {
             path: path.to_owned(),
@@ -703,6 +732,48 @@ pub fn simulate_and_log(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A run's model hash covers every file the MJCF includes (issue #26, item 5: a
+    /// changed included body was accepted by `--resume`); a model without includes keeps
+    /// the hash of its bytes.
+    #[test]
+    fn model_hashes_cover_included_files() {
+        let dir = std::env::temp_dir().join(format!("walk-log-inc-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = std::fs::read_to_string(metab_gait::DEFAULT_MODEL_PATH).unwrap();
+        let (start, end) = (text.find("<size ").unwrap(), text.find("<visual>").unwrap());
+        let main = format!(
+            "{}<include file=\"size.xml\"/>{}",
+            &text[..start],
+            &text[end..]
+        );
+        std::fs::write(dir.join("main.xml"), main).unwrap();
+        std::fs::write(
+            dir.join("size.xml"),
+            format!("<mujoco>{}</mujoco>", &text[start..end]),
+        )
+        .unwrap();
+        let source = |p: &Path| ModelSource {
+            model_path: p.to_owned(),
+            muscles_path: None,
+            timestep_s: None,
+        };
+        let main = dir.join("main.xml");
+        let before = source(&main).hashes().unwrap().0;
+        std::fs::write(
+            dir.join("size.xml"),
+            format!("<mujoco>{} </mujoco>", &text[start..end]),
+        )
+        .unwrap();
+        assert_ne!(before, source(&main).hashes().unwrap().0);
+        let plain = Path::new(metab_gait::DEFAULT_MODEL_PATH);
+        assert_eq!(
+            source(plain).hashes().unwrap().0,
+            metab_runlog::sha256_file(plain).unwrap()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn sampling_checks_its_options() {
