@@ -21,8 +21,18 @@ fn stderr(o: &Output) -> String {
 #[test]
 fn simulate_json_has_the_documented_keys_and_reports_pushes() {
     let o = metab(&[
-        "walk", "reflex", "simulate", "--controller", SHIPPED, "--duration", "5", "--push",
-        "3.5:5", "--push", "4:500", "--json",
+        "walk",
+        "reflex",
+        "simulate",
+        "--controller",
+        SHIPPED,
+        "--duration",
+        "5",
+        "--push",
+        "3.5:5",
+        "--push",
+        "4:500",
+        "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -60,7 +70,10 @@ fn bad_controllers_and_pushes_exit_2_naming_the_field() {
     let mut negative = v.clone();
     negative["delays"]["knee_s"] = (-0.01).into();
     let mut missing = v.clone();
-    missing["vasti"].as_object_mut().unwrap().remove("knee_gain");
+    missing["vasti"]
+        .as_object_mut()
+        .unwrap()
+        .remove("knee_gain");
     let nan = good.replacen("\"force_gain\": ", "\"force_gain\": NaN, \"x\": ", 1);
     for (name, text, expect) in [
         ("negative.json", negative.to_string(), "delays.knee_s"),
@@ -74,7 +87,15 @@ fn bad_controllers_and_pushes_exit_2_naming_the_field() {
         assert!(stderr(&o).contains(expect), "{name}: {}", stderr(&o));
     }
     for push in ["4", "a:1", "1:inf"] {
-        let o = metab(&["walk", "reflex", "simulate", "--controller", SHIPPED, "--push", push]);
+        let o = metab(&[
+            "walk",
+            "reflex",
+            "simulate",
+            "--controller",
+            SHIPPED,
+            "--push",
+            push,
+        ]);
         assert_eq!(o.status.code(), Some(2), "{push}: {}", stderr(&o));
         assert!(stderr(&o).contains("push"), "{push}: {}", stderr(&o));
     }
@@ -89,11 +110,29 @@ fn tempdir(name: &str) -> std::path::PathBuf {
 
 fn search(out: &Path, threads: &str, evals: &str, resume: bool) -> Output {
     let out = out.display().to_string();
-    let mut args = vec!["walk", "reflex", "optimise", "--out", &out, "--threads", threads, "--quiet"];
+    let mut args = vec![
+        "walk",
+        "reflex",
+        "optimise",
+        "--out",
+        &out,
+        "--threads",
+        threads,
+        "--quiet",
+    ];
     if resume {
         args.push("--resume");
     } else {
-        args.extend(["--speed", "1.2", "--evals", evals, "--duration", "1.5", "--seed", "5"]);
+        args.extend([
+            "--speed",
+            "1.2",
+            "--evals",
+            evals,
+            "--duration",
+            "1.5",
+            "--seed",
+            "5",
+        ]);
     }
     metab(&args)
 }
@@ -111,13 +150,28 @@ fn a_tiny_search_is_the_same_at_any_thread_count_and_refuses_a_second_start() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     let t = &summary["best"]["terms"];
-    let sum: f64 = ["fall", "speed", "cost_of_transport", "grf", "joint_limit", "winter_shape"]
-        .iter()
-        .map(|k| t[k].as_f64().unwrap())
-        .sum();
+    let sum: f64 = [
+        "fall",
+        "speed",
+        "cost_of_transport",
+        "grf",
+        "joint_limit",
+        "winter_shape",
+    ]
+    .iter()
+    .map(|k| t[k].as_f64().unwrap())
+    .sum();
     assert!((t["total"].as_f64().unwrap() - sum).abs() < 1e-9, "{t}");
     // the best controller is a valid controller file
-    let o = metab(&["walk", "reflex", "simulate", "--controller", &a.join("best.json").display().to_string(), "--duration", "1"]);
+    let o = metab(&[
+        "walk",
+        "reflex",
+        "simulate",
+        "--controller",
+        &a.join("best.json").display().to_string(),
+        "--duration",
+        "1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // a second start in the same folder is refused and leaves the run as it was
     let before = best(&a);

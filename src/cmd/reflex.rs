@@ -137,17 +137,16 @@ pub fn run(args: ReflexArgs) -> anyhow::Result<ExitCode> {
 
 /// The default start: Geyer & Herr's gains at the shipped open-loop step's initial state.
 fn default_start() -> anyhow::Result<ReflexController> {
-    let path = format!("{}/walk-1.2.json", metab_gait::body_models::MODELS_DIR);
-    let step = StepParams::from_path(&path).with_context(|| format!("reading {path}"))?;
+    let path = metab_gait::data::model_file("walk-1.2.json");
+    let step =
+        StepParams::from_path(&path).with_context(|| format!("reading {}", path.display()))?;
     let (Some(qpos), Some(qvel)) = (step.initial.qpos, step.initial.qvel) else {
-        anyhow::bail!("{path} has no explicit initial state");
+        anyhow::bail!("{} has no explicit initial state", path.display());
     };
     let mut c = geyer_herr_2010(InitialPose { qpos, qvel });
     c.model = step.model.clone();
     c.muscles = step.muscles.clone();
-    c.notes = Some(format!(
-        "Geyer & Herr (2010) gains at the initial state of models/walk-1.2.json"
-    ));
+    c.notes = Some("Geyer & Herr (2010) gains at the initial state of models/walk-1.2.json".into());
     Ok(c)
 }
 
@@ -389,7 +388,10 @@ fn run_push_test(a: PushTestArgs) -> anyhow::Result<ExitCode> {
         writeln!(out, "{}", serde_json::to_string_pretty(&trials)?)?;
         return Ok(ExitCode::SUCCESS);
     }
-    let ok = trials.iter().filter(|t| t.push.recovered == Some(true)).count();
+    let ok = trials
+        .iter()
+        .filter(|t| t.push.recovered == Some(true))
+        .count();
     writeln!(
         out,
         "walk reflex push-test: {} ±{} N·s: {ok} of {} recovered",

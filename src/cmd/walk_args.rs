@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 use metab_gait::muscle_sets::MuscleSource;
-use metab_gait::DEFAULT_MODEL_PATH;
 use metab_optimise::driver::ModelFiles;
 use metab_optimise::staged::StepTimeRule;
 use metab_optimise::WalkSettings;

@@ -85,10 +85,12 @@ impl ReflexSettings {
             duration_s: self.duration_s,
             pushes: self.pushes.clone(),
             // the Winter-shape term needs the angles (every 2nd step is enough)
-            record: (self.weights.winter_shape > 0.0).then_some(metab_gait::params::RecordOptions {
-                every: 2,
-                detail: false,
-            }),
+            record: (self.weights.winter_shape > 0.0).then_some(
+                metab_gait::params::RecordOptions {
+                    every: 2,
+                    detail: false,
+                },
+            ),
             ..WalkOptions::default()
         }
     }

@@ -69,11 +69,26 @@ fn main() {
     }
     let (tc, to, tk) = (median(closed), median(open), median(ctrl));
     let per = |t: f64| t / n as f64 * 1e6;
-    println!("closed-loop walk of {SECONDS} s ({n} steps of {} ms), median of {ROUNDS} rounds:", h * 1e3);
-    println!("  closed loop (sensors + delays + laws + gait step)  {:.2} µs/step", per(tc));
-    println!("  open loop (gait step with the recorded STIMs)      {:.2} µs/step", per(to));
-    println!("  controller alone (runtime step)                    {:.3} µs/step", per(tk));
-    println!("  real-time factor, closed loop, one core            {:.0}×  (target ≥ 500×)", SECONDS / tc);
+    println!(
+        "closed-loop walk of {SECONDS} s ({n} steps of {} ms), median of {ROUNDS} rounds:",
+        h * 1e3
+    );
+    println!(
+        "  closed loop (sensors + delays + laws + gait step)  {:.2} µs/step",
+        per(tc)
+    );
+    println!(
+        "  open loop (gait step with the recorded STIMs)      {:.2} µs/step",
+        per(to)
+    );
+    println!(
+        "  controller alone (runtime step)                    {:.3} µs/step",
+        per(tk)
+    );
+    println!(
+        "  real-time factor, closed loop, one core            {:.0}×  (target ≥ 500×)",
+        SECONDS / tc
+    );
     println!(
         "  controller share of a closed-loop step             {:.1} % by difference, {:.1} % alone  (target ≤ 5 %)",
         100.0 * (tc - to) / tc,

@@ -26,15 +26,26 @@ fn check(name: &str) {
     .unwrap();
     assert!(o.fell.is_none(), "{name}: {:?}", o.fell);
     let r = report(&o, &[]).unwrap();
-    assert_eq!(r.steps as u64, v["steps"].as_u64().unwrap(), "{name}: steps");
+    assert_eq!(
+        r.steps as u64,
+        v["steps"].as_u64().unwrap(),
+        "{name}: steps"
+    );
     for (key, got) in [
         ("mean_speed_m_per_s", r.mean_speed_m_per_s),
-        ("cost_of_transport_j_per_kg_m", r.cost_of_transport_j_per_kg_m),
+        (
+            "cost_of_transport_j_per_kg_m",
+            r.cost_of_transport_j_per_kg_m,
+        ),
         ("metabolic_rate_w_per_kg", r.metabolic_rate_w_per_kg),
         ("step_time_s", r.step_time_s),
     ] {
         let want = v[key].as_f64().unwrap();
-        assert_eq!(got.map(f64::to_bits), Some(want.to_bits()), "{name}: {key} {got:?} vs {want}");
+        assert_eq!(
+            got.map(f64::to_bits),
+            Some(want.to_bits()),
+            "{name}: {key} {got:?} vs {want}"
+        );
     }
 }
 
