@@ -6,7 +6,7 @@
 //! [`ReflexProblem::parameters`]; the box is each field's validated range
 //! ([`ReflexController::fields`]) and the initial standard deviations follow SCONE's
 //! convention (5 % of the starting value, with a floor), so CMA-ES starts with
-//! [`CmaesConfig::initial_std`] rather than one σ. Pose offsets move the trunk and the six
+//! [`crate::CmaesConfig::initial_std`] rather than one σ. Pose offsets move the trunk and the six
 //! leg joints (σ 0.01 rad) and the forward root velocity (σ 0.05 m/s); after them the body
 //! is lowered or raised so its lowest heel/toe point stays where it was.
 

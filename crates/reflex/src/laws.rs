@@ -118,8 +118,8 @@ pub fn vasti(c: &ReflexController, phase: GaitPhase, k: &KneeSensors) -> f64 {
 
 /// Geyer & Herr 2010, trunk balance of a stance hip muscle: the PD term
 /// `k_p·(θ − θ_ref) + k_d·θ̇` of the trunk pitch θ, weighted by this leg's load (the leg
-/// that bears the body balances it), for an extensor (`extensor`: [PD]+, it pulls a
-/// forward-pitching trunk back) or a flexor ([−PD]+).
+/// that bears the body balances it), for an extensor (`extensor`: `[PD]+`, it pulls a
+/// forward-pitching trunk back) or a flexor (`[−PD]+`).
 pub fn stance_balance(
     c: &ReflexController,
     b: &crate::params::StanceBalance,

@@ -11,11 +11,11 @@
 //! * [`laws`] — one function per muscle group's reflex law.
 //! * [`delay`] — neural delays (5/10/20 ms hip/knee/ankle) as FIFOs.
 //! * [`controller`] — the runtime: sensors → delays → laws → STIMs ([`ReflexRuntime`]).
-//! * [`walk`] — a closed-loop run with pushes, falls, heel strikes and windows
+//! * [`mod@walk`] — a closed-loop run with pushes, falls, heel strikes and windows
 //!   ([`walk()`], [`WalkOutcome`]).
 //! * [`objective`] — the SCONE-like objective with named terms ([`score`]).
 //! * [`gait`] — stride-averaged gait metrics of a walk against people's.
-//! * [`report`] — the summary of a walk: speed, cost, step times, gait, pushes.
+//! * [`mod@report`] — the summary of a walk: speed, cost, step times, gait, pushes.
 //!
 //! Parameters are shared between the legs: the left leg runs the same laws on its own
 //! sensors.

@@ -322,7 +322,7 @@ impl ReflexController {
     /// Parses and validates controller JSON.
     ///
     /// # Errors
-    /// As [`Self::from_path`] (with `path` "<json>").
+    /// As [`Self::from_path`] (with `path` `"<json>"`).
     pub fn from_json(text: &str) -> Result<Self, ReflexError> {
         let c: ReflexController = serde_json::from_str(text).map_err(|e| {
             let line = text.lines().nth(e.line().saturating_sub(1)).unwrap_or("");

@@ -37,6 +37,7 @@
 
 #![warn(missing_docs)]
 
+pub mod closed_loop;
 pub mod cot_speed;
 pub mod cyclic;
 mod error;
@@ -271,6 +272,8 @@ pub fn full_report(
     })?;
     let (sweep_section, sweep_plot) = cot_speed::section(&sweep_file, sweep.as_ref());
     sections.push(sweep_section);
+    let (reflex_1_2, reflex_free) = closed_loop::shipped();
+    sections.push(closed_loop::section(&reflex_1_2, &reflex_free)?);
     Ok(FullReport {
         reproduction,
         walking,
