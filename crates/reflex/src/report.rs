@@ -192,7 +192,9 @@ pub fn push_test<P: metab_gait::physics::PhysicsModel>(
                 model,
                 c,
                 &WalkOptions {
-                    duration_s: p.t_s + RECOVERY_S,
+                    // a step past the recovery time: the run's length is a whole number
+                    // of timesteps, which may fall short of it by a fraction of one
+                    duration_s: p.t_s + RECOVERY_S + 0.01,
                     pushes: vec![p],
                     ..WalkOptions::default()
                 },
