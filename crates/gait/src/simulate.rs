@@ -86,6 +86,23 @@ pub struct Trajectory {
     pub sites: Vec<[[f64; 2]; SITES.len()]>,
 }
 
+impl Trajectory {
+    /// Appends the basic fields of one step: the state at its start and what happened
+    /// over it (the detail fields are left alone).
+    pub fn push_basic(&mut self, start: &GaitState, rep: &crate::sim::StepReport) {
+        self.time.push(start.time);
+        self.qpos.push(start.qpos);
+        self.qvel.push(start.qvel);
+        self.act.push(start.act);
+        self.lce.push(start.lce);
+        self.stim.push(rep.stim);
+        self.force_n.push(rep.force_n);
+        self.muscle_rate_w.push(rep.muscle_rate_w);
+        self.whole_body_rate_w.push(rep.whole_body_rate_w);
+        self.contact_force_n.push(rep.contact_force_n);
+    }
+}
+
 /// Summary of one simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
@@ -425,16 +442,7 @@ pub fn simulate<P: PhysicsModel>(
         }
         max_it = max_it.max(rep.contact_iterations);
         if let (Some(tr), Some(s)) = (traj.as_mut(), before) {
-            tr.time.push(s.time);
-            tr.qpos.push(s.qpos);
-            tr.qvel.push(s.qvel);
-            tr.act.push(s.act);
-            tr.lce.push(s.lce);
-            tr.stim.push(rep.stim);
-            tr.force_n.push(rep.force_n);
-            tr.muscle_rate_w.push(rep.muscle_rate_w);
-            tr.whole_body_rate_w.push(rep.whole_body_rate_w);
-            tr.contact_force_n.push(rep.contact_force_n);
+            tr.push_basic(&s, rep);
             if detail {
                 record_detail(model, &sim, energy_before, tr);
             }

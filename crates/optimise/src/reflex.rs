@@ -274,21 +274,27 @@ impl ReflexProblem {
                 steps: o.heel_strikes.len(),
                 error: None,
             },
-            Err(e) => ReflexEvaluation {
-                terms: Terms {
-                    fall: self.settings.weights.fall,
-                    speed: 0.0,
-                    cost_of_transport: 0.0,
-                    grf: 0.0,
-                    joint_limit: 0.0,
-                    winter_shape: 0.0,
-                    total: 2.0 * self.settings.weights.fall,
-                    window: None,
-                },
-                fell_at_s: Some(0.0),
-                steps: 0,
-                error: Some(e.to_string()),
+            Err(e) => self.failed(e.to_string()),
+        }
+    }
+
+    /// The evaluation of a point or controller that cannot walk at all: twice the fall
+    /// weight, as if it fell at once.
+    fn failed(&self, error: String) -> ReflexEvaluation {
+        ReflexEvaluation {
+            terms: Terms {
+                fall: self.settings.weights.fall,
+                speed: 0.0,
+                cost_of_transport: 0.0,
+                grf: 0.0,
+                joint_limit: 0.0,
+                winter_shape: 0.0,
+                total: 2.0 * self.settings.weights.fall,
+                window: None,
             },
+            fell_at_s: Some(0.0),
+            steps: 0,
+            error: Some(error),
         }
     }
 
@@ -296,21 +302,7 @@ impl ReflexProblem {
     pub fn evaluate(&self, x: &[f64]) -> ReflexEvaluation {
         match self.decode(x) {
             Ok(c) => self.evaluate_controller(&c),
-            Err(e) => ReflexEvaluation {
-                terms: Terms {
-                    fall: self.settings.weights.fall,
-                    speed: 0.0,
-                    cost_of_transport: 0.0,
-                    grf: 0.0,
-                    joint_limit: 0.0,
-                    winter_shape: 0.0,
-                    total: 2.0 * self.settings.weights.fall,
-                    window: None,
-                },
-                fell_at_s: Some(0.0),
-                steps: 0,
-                error: Some(e.to_string()),
-            },
+            Err(e) => self.failed(e.to_string()),
         }
     }
 }

@@ -370,18 +370,8 @@ impl ReflexController {
     /// [`ReflexError::Invalid`] for a path that names no number.
     pub fn set(&mut self, path: &str, value: f64) -> Result<(), ReflexError> {
         let unknown = || ReflexError::invalid(path, "names no number of the controller");
-        if let Some(rest) = path.strip_prefix("initial.") {
-            let (name, index) = rest.split_once('[').ok_or_else(unknown)?;
-            let k: usize = index
-                .strip_suffix(']')
-                .and_then(|i| i.parse().ok())
-                .filter(|&k| k < NQ)
-                .ok_or_else(unknown)?;
-            match name {
-                "qpos" => self.initial.qpos[k] = value,
-                "qvel" => self.initial.qvel[k] = value,
-                _ => return Err(unknown()),
-            }
+        if path.starts_with("initial.") {
+            *self.initial_mut(path).ok_or_else(unknown)? = value;
             return Ok(());
         }
         let mut v = serde_json::to_value(&*self).map_err(|_| unknown())?;
@@ -397,24 +387,30 @@ impl ReflexController {
         Ok(())
     }
 
+    /// The element of the initial state a path `initial.qpos[k]` / `initial.qvel[k]`
+    /// names.
+    fn initial_mut(&mut self, path: &str) -> Option<&mut f64> {
+        let (name, index) = path.strip_prefix("initial.")?.split_once('[')?;
+        let k: usize = index.strip_suffix(']')?.parse().ok().filter(|&k| k < NQ)?;
+        match name {
+            "qpos" => Some(&mut self.initial.qpos[k]),
+            "qvel" => Some(&mut self.initial.qvel[k]),
+            _ => None,
+        }
+    }
+
     /// The number at a JSON path (as [`Self::set`]).
     ///
     /// # Errors
     /// [`ReflexError::Invalid`] for a path that names no number.
     pub fn get(&self, path: &str) -> Result<f64, ReflexError> {
         let unknown = || ReflexError::invalid(path, "names no number of the controller");
-        if let Some(rest) = path.strip_prefix("initial.") {
-            let (name, index) = rest.split_once('[').ok_or_else(unknown)?;
-            let k: usize = index
-                .strip_suffix(']')
-                .and_then(|i| i.parse().ok())
-                .filter(|&k| k < NQ)
-                .ok_or_else(unknown)?;
-            return match name {
-                "qpos" => Ok(self.initial.qpos[k]),
-                "qvel" => Ok(self.initial.qvel[k]),
-                _ => Err(unknown()),
-            };
+        if path.starts_with("initial.") {
+            return self
+                .clone()
+                .initial_mut(path)
+                .map(|v| *v)
+                .ok_or_else(unknown);
         }
         self.fields()
             .into_iter()
@@ -623,6 +619,23 @@ mod tests {
             .replace("\"force_gain\": 1.2", "\"force_gain\": NaN");
         let e = ReflexController::from_json(&text).unwrap_err().to_string();
         assert!(e.contains("\"force_gain\": NaN"), "{e}");
+    }
+
+    #[test]
+    fn numbers_are_set_and_read_by_their_json_paths() {
+        let mut c = example();
+        c.set("vasti.knee_gain", 3.5).unwrap();
+        c.set("hamstrings.stance.pitch_gain", 2.5).unwrap();
+        c.set("initial.qpos[4]", -0.2).unwrap();
+        assert_eq!(c.vasti.knee_gain, 3.5);
+        assert_eq!(c.hamstrings.stance.pitch_gain, 2.5);
+        assert_eq!(c.initial.qpos[4], -0.2);
+        assert_eq!(c.get("vasti.knee_gain").unwrap(), 3.5);
+        assert_eq!(c.get("initial.qpos[4]").unwrap(), -0.2);
+        for bad in ["vasti", "vasti.nothing", "initial.qpos[9]", "initial.act[0]", "format"] {
+            let e = c.clone().set(bad, 1.0).unwrap_err().to_string();
+            assert!(e.starts_with(bad), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -464,16 +464,7 @@ pub fn walk<P: PhysicsModel>(
         }
         let rep = *sim.last_step();
         if let (Some(tr), Some(s)) = (traj.as_mut(), before) {
-            tr.time.push(s.time);
-            tr.qpos.push(s.qpos);
-            tr.qvel.push(s.qvel);
-            tr.act.push(s.act);
-            tr.lce.push(s.lce);
-            tr.stim.push(rep.stim);
-            tr.force_n.push(rep.force_n);
-            tr.muscle_rate_w.push(rep.muscle_rate_w);
-            tr.whole_body_rate_w.push(rep.whole_body_rate_w);
-            tr.contact_force_n.push(rep.contact_force_n);
+            tr.push_basic(&s, &rep);
         }
         let q = sim.body().qpos();
         for leg in [metab_gait::names::Q_RIGHT, metab_gait::names::Q_LEFT] {
