@@ -632,7 +632,13 @@ mod tests {
         assert_eq!(c.initial.qpos[4], -0.2);
         assert_eq!(c.get("vasti.knee_gain").unwrap(), 3.5);
         assert_eq!(c.get("initial.qpos[4]").unwrap(), -0.2);
-        for bad in ["vasti", "vasti.nothing", "initial.qpos[9]", "initial.act[0]", "format"] {
+        for bad in [
+            "vasti",
+            "vasti.nothing",
+            "initial.qpos[9]",
+            "initial.act[0]",
+            "format",
+        ] {
             let e = c.clone().set(bad, 1.0).unwrap_err().to_string();
             assert!(e.starts_with(bad), "{bad}: {e}");
         }
