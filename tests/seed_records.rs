@@ -370,13 +370,14 @@ fn every_stated_seed_cost_replays_from_its_record() {
             }
         }
     }
-    // The README states every recorded seed's cost (so the parser is seeing them).
+    // The guide's walking page (where the README's seed paragraph moved, issue #25)
+    // states every recorded seed's cost (so the parser is seeing them).
     for seed in records.keys() {
         assert!(
             claims
                 .iter()
-                .any(|(f, c)| f == Path::new("README.md") && c.seed == *seed),
-            "README states no cost for seed {seed}: {claims:#?}"
+                .any(|(f, c)| f == Path::new("docs/walking.md") && c.seed == *seed),
+            "docs/walking.md states no cost for seed {seed}: {claims:#?}"
         );
     }
     let bad = stale(&claims, &records);
