@@ -960,12 +960,7 @@ impl CostFunction for WalkProblem {
     where
         P: std::borrow::Borrow<Vec<f64>> + Sync,
     {
-        use rayon::prelude::*;
-        params
-            .par_iter()
-            .with_max_len(1)
-            .map(|u| self.cost(u.borrow()))
-            .collect()
+        population_costs(params, |u| self.cost(u))
     }
 }
 
@@ -1000,4 +995,23 @@ pub fn tracking_error_ms(w: &WinterGait, o: &Outcome, step_s: f64) -> Option<f64
         .sum::<f64>()
         / 3.0;
     ms.is_finite().then_some(ms)
+}
+
+/// The costs of a population in parallel, one rayon task per evaluation (argmin's default
+/// splits the population into halves and balances only by stealing halves of what is left;
+/// walking evaluations differ several-fold in length, as falls stop early). Results in
+/// population order, so the same at any thread count.
+pub(crate) fn population_costs<P>(
+    params: &[P],
+    cost: impl Fn(&Vec<f64>) -> Result<f64, Error> + Sync,
+) -> Result<Vec<f64>, Error>
+where
+    P: std::borrow::Borrow<Vec<f64>> + Sync,
+{
+    use rayon::prelude::*;
+    params
+        .par_iter()
+        .with_max_len(1)
+        .map(|u| cost(u.borrow()))
+        .collect()
 }

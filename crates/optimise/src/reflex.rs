@@ -324,11 +324,6 @@ impl CostFunction for ReflexProblem {
     where
         P: std::borrow::Borrow<Vec<f64>> + Sync,
     {
-        use rayon::prelude::*;
-        params
-            .par_iter()
-            .with_max_len(1)
-            .map(|u| self.cost(u.borrow()))
-            .collect()
+        crate::problem::population_costs(params, |x| self.cost(x))
     }
 }
